@@ -31,6 +31,7 @@ figures: $(STAMP)
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check uuvgen tests benchmarks
+	$(VENV)/bin/mypy
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache table3.h5
