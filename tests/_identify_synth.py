@@ -81,9 +81,9 @@ def noisy(traj, seed: int = 7, scale: float = 1.0):
 def truth() -> dict[str, float]:
     from uuvgen.config.loader import validate
     from uuvgen.config.vehicle import Vehicle
-    from uuvgen.identify.estimator import vehicle_params
+    from uuvgen.model.params import LaavParams
 
-    return vehicle_params(validate(Vehicle, KNOWN, "known"))
+    return LaavParams.from_vehicle(validate(Vehicle, KNOWN, "known")).as_keys()
 
 
 def relative_errors(ident) -> dict[str, float]:

@@ -12,11 +12,11 @@ import pytest
 from uuvgen.identify.objectives import (
     ChannelProblem,
     Signal,
-    Units,
     channel_params,
     polish_with_onsets,
     transition,
 )
+from uuvgen.identify.spans import Spans
 from uuvgen.model.channel import Dynamics, PiecewiseChannel, State
 
 
@@ -44,7 +44,7 @@ def test_transition_mixes_regimes_elementwise():
 def _units(starts, command=None, speed=None, turning=None, refine=None, lo=None, hi=None):
     k = len(starts)
     starts = np.asarray(starts, float)
-    return Units(start=starts, lo=starts.copy() if lo is None else np.asarray(lo, float),
+    return Spans(start=starts, lo=starts.copy() if lo is None else np.asarray(lo, float),
                  hi=starts.copy() if hi is None else np.asarray(hi, float),
                  refine=np.zeros(k, bool) if refine is None else np.asarray(refine, bool),
                  command=np.full(k, np.nan) if command is None else np.asarray(command, float),
@@ -150,7 +150,7 @@ def test_joint_onset_polish_finds_switches_between_samples():
     prob, x = polish_with_onsets(prob.with_starts(prob.refine_onsets(prob.from_unit(x[None]))), x)
     theta = prob.from_unit(x[None, :])[0]
     assert theta == pytest.approx([0.5, 0.9], rel=1e-3)
-    np.testing.assert_allclose(prob.units.start, true_starts, atol=0.05)
+    np.testing.assert_allclose(prob.spans.start, true_starts, atol=0.05)
 
 
 def test_parameter_bounds_are_physical():

@@ -65,7 +65,7 @@ def trial_g():
 def identified_g(trial_g):
     from uuvgen.identify import LaavIdentifier
 
-    return LaavIdentifier(t_to=2000.0, trial_name="remus100_trialG_1hz.csv").fit(trial_g)
+    return LaavIdentifier(t_to=2000.0).fit(trial_g, trial_name="remus100_trialG_1hz.csv")
 
 
 def test_trial_g_identification(identified_g):

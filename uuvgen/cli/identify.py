@@ -87,11 +87,12 @@ def register(app: typer.Typer) -> None:
         from uuvgen.config.vehicle import Vehicle
         from uuvgen.errors import UsageError
         from uuvgen.identify import LaavIdentifier
+        from uuvgen.identify.report import compare as compare_fits
+        from uuvgen.identify.report import summary as summarize
+        from uuvgen.identify.report import vehicle_yaml
         from uuvgen.io.artefact import atomic_path, check_output_path, read_trajectory
         from uuvgen.io.segments import read_segments, trial_identity
 
-        if optimizer not in ("diga", "de"):
-            raise UsageError(f"--optimizer: expected diga or de (got {optimizer!r})")
         chans = tuple(c.strip() for c in channels.split(",") if c.strip())
         if output is None:
             output = trial.parent / f"{trial.stem}.vehicle.yaml"
@@ -116,22 +117,22 @@ def register(app: typer.Typer) -> None:
                 optimizer=opt, polish=polish, seed=seed, population=population,
                 generations=generations, crossover=crossover, mutation=mutation,
                 vaccine=vaccine, prior=prior_vehicle,
-                use_commands=False if no_commands else "auto", channels=chans,
-                trial_name=str(trial), source=ident_src)
+                use_commands=False if no_commands else "auto", channels=chans)
 
-        ident = _run(make(optimizer), traj, segset, quiet)
-        other = _run(make("de" if optimizer == "diga" else "diga"), traj, segset, quiet) \
-            if compare else None
+        fit_args = {"trial_name": str(trial), "source": ident_src}
+        ident = _run(make(optimizer), traj, segset, quiet, fit_args)
+        other = _run(make("de" if optimizer == "diga" else "diga"), traj, segset, quiet,
+                     fit_args) if compare else None
 
         vehicle = ident.vehicle_
         validate(Vehicle, vehicle, str(output))  # what generate will read
-        text = _vehicle_yaml(vehicle, trial, ident)
+        text = vehicle_yaml(vehicle, ident.result_, str(trial))
         with atomic_path(output) as tmp:
             tmp.write_text(text, encoding="utf-8")
         if report is not None:
             from uuvgen.io.identification import write_identification
 
-            write_identification(report, ident, vehicle_yaml=text, force=force)
+            write_identification(report, ident.result_, vehicle_yaml=text, force=force)
         if plot is not None:
             from uuvgen.plot.identify import plot_fits
 
@@ -140,124 +141,107 @@ def register(app: typer.Typer) -> None:
             with atomic_path(plot) as tmp:
                 plot_fits(ident.fits_, tmp, rmse=ident.rmse_, fmt=fmt,
                           title=f"{trial}: identified LAAV model, window {t0:g}..{t1:g} s")
-        summary = ident.summary()
+        summary = summarize(ident.result_)
         summary["output"] = str(output)
         if report is not None:
             summary["report"] = str(report)
         if other is not None:
-            summary["compare"] = _comparison(ident, other)
+            summary["compare"] = compare_fits(ident.result_, other.result_)
         if as_json:
-            from uuvgen.io.identification import _clean
+            from uuvgen.io.identification import jsonable
 
-            print_json(_clean(summary))
+            print_json(jsonable(summary))
         elif not quiet:
-            _print(ident, other, output, report, plot)
+            _print(ident.result_, None if other is None else other.result_, output, report,
+                   plot)
 
 
-def _run(ident, traj, segset, quiet: bool):
+#: LaavIdentifier parameter -> the flag that sets it (library errors name parameters)
+FLAGS = {"t_from": "--from", "t_to": "--to", "optimizer": "--optimizer", "seed": "--seed",
+         "population": "--population", "generations": "--generations",
+         "crossover": "--crossover", "mutation": "--mutation", "vaccine": "--vaccine",
+         "channels": "--channels", "use_commands": "--no-commands", "polish": "--polish"}
+
+
+def _run(ident, traj, segset, quiet: bool, fit_args: dict):
+    from uuvgen._estimator import ParameterError
     from uuvgen.cli.common import show_progress as _sp
 
-    if quiet or not _sp():
-        return ident.fit(traj, segset)
-    from rich.progress import BarColumn, Progress, TextColumn
+    try:
+        if quiet or not _sp():
+            return ident.fit(traj, segset, **fit_args)
+        return _fit_with_progress(ident, traj, segset, fit_args)
+    except ParameterError as exc:
+        raise exc.renamed(FLAGS) from None
+
+
+def _fit_with_progress(ident, traj, segset, fit_args: dict):
+    from rich.progress import BarColumn, Progress, TaskID, TextColumn
 
     with Progress(TextColumn("{task.description}"), BarColumn(),
                   TextColumn("{task.completed}/{task.total}"),
                   console=console(stderr=True), transient=True) as bar:
-        tasks: dict[str, int] = {}
+        tasks: dict[str, TaskID] = {}
 
         def cb(channel: str, g: int, total: int):
             if channel not in tasks:
                 tasks[channel] = bar.add_task(f"{ident.optimizer} {channel}", total=total)
             bar.update(tasks[channel], completed=min(g, total), total=max(total, g))
 
-        ident.progress = cb
-        return ident.fit(traj, segset)
+        return ident.fit(traj, segset, progress=cb, **fit_args)
 
 
-def _vehicle_yaml(vehicle: dict, trial: Path, ident) -> str:
-    import yaml
-
-    t0, t1 = ident.window_
-    head = (f"# LAAV vehicle identified by `uuvgen identify` from {trial}, window "
-            f"{t0:g}..{t1:g} s.\n"
-            "# Gains are per radian of command; values kept from the prior are listed in\n"
-            "# provenance.kept_from_prior. Use: uuvgen generate plan.yaml --vehicle "
-            "<this file>\n")
-    return head + yaml.safe_dump(vehicle, sort_keys=False, allow_unicode=True, width=100)
-
-
-def _comparison(a, b) -> dict:
-    out = {}
-    for ident in (a, b):
-        for ch, st in ident.stages_.items():
-            row = out.setdefault(ch, {})
-            row[ident.optimizer] = st.get("global")
-            if "polish" in st:
-                row[f"{ident.optimizer}+polish"] = st["polish"]
-            if "final" in st:
-                row[f"{ident.optimizer} final"] = st["final"]
-    for row in out.values():
-        vals = {k: v for k, v in row.items() if v is not None and not k.endswith("final")}
-        if not vals:
-            row["lowest"] = None
-            continue
-        best = min(vals.values())
-        tied = sorted(k for k, v in vals.items() if v <= best * (1 + 1e-6))
-        row["lowest"] = tied[0] if len(tied) == 1 else "tie: " + ", ".join(tied)
-    return out
-
-
-def _print(ident, other, output, report, plot) -> None:
+def _print(fit, other, output, report, plot) -> None:
     from rich.console import Console
     from rich.table import Table
 
+    from uuvgen.identify.report import compare, table2_rows
+    from uuvgen.model.params import SIGNALS
+
     out = console() if sys.stdout.isatty() else Console(width=120, highlight=False)
-    t0, t1 = ident.window_
+    t0, t1 = fit.window
     tab = Table(title=f"Identified LAAV parameters (Table 2), window {t0:g}..{t1:g} s",
                 title_justify="left")
     for col in ("parameter", "meaning", "value", "unit", "std. error", "source"):
         tab.add_column(col, justify="right" if col in ("value", "std. error") else "left")
-    for r in ident.table2():
+    for r in table2_rows(fit):
         se = "" if r["stderr"] is None else f"{r['stderr']:.3g}"
         tab.add_row(r["symbol"], r["meaning"], f"{r['value']:.5g}", r["unit"], se,
                     "identified" if r["identified"] else f"prior: {r['note']}")
     out.print(tab)
-    from uuvgen.identify.estimator import SIGNALS
-
-    fit = Table(title="Fit RMSE per channel", title_justify="left")
+    rmse = Table(title="Fit RMSE per channel", title_justify="left")
     for col in ("channel", "signal", "global", "polished", "lower", "final"):
-        fit.add_column(col)
-    for ch in ident.rmse_:
-        name, _, unit, factor = SIGNALS[ch]
-        st = ident.stages_.get(ch, {})
+        rmse.add_column(col)
+    for ch in fit.rmse:
+        sig = SIGNALS[ch]
+        st = fit.stages.get(ch, {})
         g = st.get("global")
         p = st.get("polish")
-        f = st.get("final", ident.rmse_[ch])
-        fit.add_row(ch, name,
-                    "" if g is None else f"{g * factor:.4g} {unit} ({st.get('method')})",
-                    "" if p is None else f"{p * factor:.4g} {unit}",
-                    str(st.get("best", "")),
-                    f"{f * factor:.4g} {unit}" + (" (onsets refined)"
-                                                   if st.get("onsets_refined") else ""))
-    out.print(fit)
+        f = st.get("final", fit.rmse[ch])
+        rmse.add_row(ch, sig.name,
+                     "" if g is None else f"{g * sig.factor:.4g} {sig.unit} ({st.get('method')})",
+                     "" if p is None else f"{p * sig.factor:.4g} {sig.unit}",
+                     str(st.get("best", "")),
+                     f"{f * sig.factor:.4g} {sig.unit}" + (" (onsets refined)"
+                                                           if st.get("onsets_refined") else ""))
+    out.print(rmse)
     if other is not None:
-        cmp = _comparison(ident, other)
+        cmp = compare(fit, other)
         tab = Table(title="Optimisers compared (RMSE, display units)", title_justify="left")
         present = {k for row in cmp.values() for k in row if k != "lowest"}
-        keys = [f"{o}{suffix}" for o in (ident.optimizer, other.optimizer)
+        keys = [f"{o}{suffix}" for o in (fit.optimizer, other.optimizer)
                 for suffix in ("", "+polish", " final") if f"{o}{suffix}" in present]
         tab.add_column("channel")
         for k in keys:
             tab.add_column(k, justify="right")
         tab.add_column("lowest")
         for ch, row in cmp.items():
-            factor = SIGNALS[ch][3]
+            factor = SIGNALS[ch].factor
             tab.add_row(ch, *[("" if row.get(k) is None else f"{row[k] * factor:.5g}")
                               for k in keys], str(row.get("lowest")))
         out.print(tab)
     err = console(stderr=True)
-    for note in ident.notes_:
+    for note in fit.notes:
         err.print(f"note: {note}")
     written = [str(output)] + [str(p) for p in (report, plot) if p is not None]
     err.print(f"wrote {', '.join(written)}")

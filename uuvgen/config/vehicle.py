@@ -9,12 +9,12 @@ steady pitch per radian of stern plane (0.02241).
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 from pydantic import Field, model_validator
 
 from uuvgen.config.base import Model
-from uuvgen.config.units import Decay, NaturalFrequency, PitchGain, RollTrim, Speed, YawGain
+from uuvgen.config.units import Angle, Decay, NaturalFrequency, PitchGain, RollTrim, Speed, YawGain
 
 Zeta = float  # damping ratio, dimensionless
 
@@ -33,6 +33,10 @@ class Surge(Model):
 
 
 class _SpeedScaledGain(Model):
+    if TYPE_CHECKING:  # the subclasses' fields, named here for the type checker
+        gain: float
+        omega_n: float
+
     gain_speed_exponent: float = Field(0.0, description="n in K(u) = K (u/u_ref)^n")
     gain_reference_speed: Speed | None = Field(None, description="u_ref in K(u) = K (u/u_ref)^n")
 
@@ -48,9 +52,14 @@ class _SpeedScaledGain(Model):
 
     def gain_at(self, speed_mps: float) -> float:
         """K(u) = K (u/u_ref)^n, evaluated at the speed setting u (m/s)."""
-        if self.gain_speed_exponent == 0.0:
+        if self.gain_speed_exponent == 0.0 or self.gain_reference_speed is None:
             return self.gain
         return self.gain * (max(speed_mps, 0.0) / self.gain_reference_speed) ** self.gain_speed_exponent
+
+
+def _check_limit(limit: float | None, fin: str) -> None:
+    if limit is not None and not 0.0 < limit <= math.pi / 2:
+        raise ValueError(f"{fin}_limit must be in (0, 90] deg (got {math.degrees(limit):g} deg)")
 
 
 class Yaw(_SpeedScaledGain):
@@ -59,6 +68,13 @@ class Yaw(_SpeedScaledGain):
     gain: YawGain = Field(description="K_dwz: steady yaw rate per radian of rudder")
     zeta: Zeta = Field(gt=0.0, description="xi_2, yaw damping ratio")
     omega_n: NaturalFrequency = Field(description="omega_n2, yaw natural frequency")
+    rudder_limit: Angle | None = Field(
+        None, description="rudder saturation: |rudder| <= this; absent = unlimited")
+
+    @model_validator(mode="after")
+    def _limit(self):
+        _check_limit(self.rudder_limit, "rudder")
+        return self
 
 
 class Pitch(_SpeedScaledGain):
@@ -67,6 +83,13 @@ class Pitch(_SpeedScaledGain):
     gain: PitchGain = Field(description="K_ds: steady pitch per radian of stern plane")
     zeta: Zeta = Field(gt=0.0, description="xi_5, pitch damping ratio")
     omega_n: NaturalFrequency = Field(description="omega_n5, pitch natural frequency")
+    stern_limit: Angle | None = Field(
+        None, description="stern-plane saturation: |stern| <= this; absent = unlimited")
+
+    @model_validator(mode="after")
+    def _limit(self):
+        _check_limit(self.stern_limit, "stern")
+        return self
 
 
 class RollRecovery(Model):
@@ -90,7 +113,8 @@ class RollRecovery(Model):
             raise ValueError("omega_n must be > 0 rad/s")
         if self.decay is not None and self.decay <= 0:
             raise ValueError("decay must be > 0 1/s")
-        if all(given) and not math.isclose(self.decay, self.zeta * self.omega_n, rel_tol=1e-3):
+        if (self.decay is not None and self.zeta is not None and self.omega_n is not None
+                and not math.isclose(self.decay, self.zeta * self.omega_n, rel_tol=1e-3)):
             raise ValueError(
                 f"decay ({self.decay:g} 1/s) must equal zeta*omega_n "
                 f"({self.zeta * self.omega_n:g} 1/s) to 0.1 %"
@@ -101,12 +125,14 @@ class RollRecovery(Model):
     def xi(self) -> float:
         if self.zeta is not None:
             return self.zeta
+        assert self.decay is not None and self.omega_n is not None  # two of three, validated
         return self.decay / self.omega_n
 
     @property
     def wn(self) -> float:
         if self.omega_n is not None:
             return self.omega_n
+        assert self.decay is not None and self.zeta is not None  # two of three, validated
         return self.decay / self.zeta
 
 

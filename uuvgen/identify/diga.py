@@ -22,14 +22,19 @@ with vaccination to keep the population diverse"):
   the population within 5 % of the range of an individual: crowded individuals are
   selected less, the immune system's suppression of similar antibodies), blend crossover
   (BLX-0.3), mutation.
-* **Vaccination**: the vaccine is extracted from the best 30 % (Table 1): per gene, the
-  mean and spread of that elite. A child is vaccinated with probability 0.3: one random
-  gene is redrawn from the vaccine's normal distribution.
+* **Vaccination**: the vaccine is extracted from the best ``vaccine`` share (Table 1:
+  30 %): per gene, the mean and spread of that elite. A child is vaccinated with
+  probability ``vaccination`` (0.3): one random gene is redrawn from the vaccine's normal
+  distribution.
 * **Immune selection**: parents and children compete (mu + lambda); individuals are kept
   best first, and one closer than 1e-4 of the range to a kept one is suppressed (unless
   the population would fall short), so clones do not take over.
 
 Seeded with ``numpy.random.default_rng(seed)``: the same seed gives the same run.
+
+Both global optimisers are classes with one interface (``Optimizer``): hyperparameters in
+the constructor, ``validate()``, ``minimize(func, dim, *, x0=None, callback=None) ->
+OptimResult``; ``make_optimizer(name, **settings)`` builds one by name (``OPTIMIZERS``).
 """
 
 from __future__ import annotations
@@ -37,10 +42,22 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any, Protocol
 
 import numpy as np
 
+from uuvgen._estimator import ParameterError, ParamsMixin
+
 PopulationFunc = Callable[[np.ndarray], np.ndarray]
+Callback = Callable[[int, float], None]
+
+#: BLX-alpha crossover: children drawn from the parents' interval widened by this share
+BLX_ALPHA = 0.3
+#: the elite whose spread ``OptimResult.elite`` reports (the identification's "spread")
+ELITE_SHARE = 0.3
+#: antibody concentration: the share of the population within this distance (unit cube,
+#: per sqrt(d)) of an individual
+CROWDING_RADIUS = 0.05
 
 
 @dataclass
@@ -57,41 +74,61 @@ class OptimResult:
     evaluations: int = 0
     method: str = "diga"
 
-    def elite(self, share: float = 0.3) -> np.ndarray:
+    def elite(self, share: float = ELITE_SHARE) -> np.ndarray:
         n = max(2, int(math.ceil(share * len(self.fitness))))
         return self.population[np.argsort(self.fitness, kind="stable")[:n]]
 
 
-class Diga:
-    """The Dynamic Immune Genetic Algorithm (Table 1 defaults). ``minimize(func, dim)``."""
+class Optimizer(Protocol):
+    """A global optimiser of a population function over the unit cube."""
+
+    population: int
+    generations: int
+
+    def validate(self) -> None: ...
+
+    def get_params(self) -> dict[str, Any]: ...
+
+    def minimize(self, func: PopulationFunc, dim: int, *, x0: np.ndarray | None = None,
+                 callback: Callback | None = None) -> OptimResult: ...
+
+
+def _check_budget(population: int, generations: int, min_population: int) -> None:
+    if population < min_population:
+        raise ParameterError("population", f"expected >= {min_population} (got {population})")
+    if generations < 1:
+        raise ParameterError("generations", f"expected >= 1 (got {generations})")
+
+
+class Diga(ParamsMixin):
+    """The Dynamic Immune Genetic Algorithm (Table 1 defaults). ``minimize(func, dim)``.
+
+    ``vaccine`` is Table 1's vaccine extraction ratio (the elite share the vaccine is
+    drawn from), ``vaccination`` the probability that a child is vaccinated.
+    """
 
     def __init__(self, *, population: int = 50, generations: int = 200,
                  crossover: float = 0.85, mutation: float = 0.08, vaccine: float = 0.3,
-                 seed: int | None = 0):
+                 vaccination: float = 0.3, seed: int | None = 0):
         self.population = population
         self.generations = generations
         self.crossover = crossover
         self.mutation = mutation
         self.vaccine = vaccine
+        self.vaccination = vaccination
         self.seed = seed
 
-    def get_params(self) -> dict:
-        return {"population": self.population, "generations": self.generations,
-                "crossover": self.crossover, "mutation": self.mutation,
-                "vaccine": self.vaccine, "seed": self.seed}
-
     def validate(self) -> None:
-        if self.population < 4:
-            raise ValueError(f"population must be >= 4 (got {self.population})")
-        if self.generations < 1:
-            raise ValueError(f"generations must be >= 1 (got {self.generations})")
-        for name in ("crossover", "mutation", "vaccine"):
+        """Raise ``ParameterError`` on a setting outside its range."""
+        _check_budget(self.population, self.generations, 4)
+        for name in ("crossover", "mutation", "vaccine", "vaccination"):
             v = getattr(self, name)
             if not 0.0 <= v <= 1.0:
-                raise ValueError(f"{name} rate must be in [0, 1] (got {v})")
+                raise ParameterError(name, f"rate must be in [0, 1] (got {v})")
 
     def minimize(self, func: PopulationFunc, dim: int, *, x0: np.ndarray | None = None,
-                 callback: Callable[[int, float], None] | None = None) -> OptimResult:
+                 callback: Callback | None = None) -> OptimResult:
+        """Minimise ``func`` (population -> values) over [0, 1]^dim."""
         self.validate()
         rng = np.random.default_rng(self.seed)
         n = self.population
@@ -116,7 +153,7 @@ class Diga:
                 q[ok] = np.clip((fit[ok] - f_min) / spread, 0.0, 1.0)
             # ---- immune concentration (crowding) and tournament selection
             dist = _pairwise(pop) / math.sqrt(dim)
-            conc = np.mean(dist < 0.05, axis=1)
+            conc = np.mean(dist < CROWDING_RADIUS, axis=1)
             rank = np.argsort(np.argsort(fit, kind="stable"), kind="stable") / max(n - 1, 1)
             score = rank + conc
             a = rng.integers(0, n, size=(2, n))
@@ -125,7 +162,7 @@ class Diga:
             # ---- crossover (BLX-0.3) at the pairing's adaptive rate
             pc = self.crossover * (0.5 + 0.5 * np.minimum(q[p1], q[p2]))
             do = rng.random(len(p1)) < pc
-            alpha = 0.3
+            alpha = BLX_ALPHA
             lam = rng.uniform(-alpha, 1 + alpha, size=(len(p1), dim))
             lam2 = rng.uniform(-alpha, 1 + alpha, size=(len(p1), dim))
             x1, x2 = pop[p1], pop[p2]
@@ -143,7 +180,7 @@ class Diga:
             elite = pop[order[:n_elite]]
             v_mean = elite.mean(axis=0)
             v_std = np.maximum(elite.std(axis=0), 1e-4)
-            vac = rng.random(n) < 0.3
+            vac = rng.random(n) < self.vaccination
             genes = rng.integers(0, dim, size=n)
             draws = rng.normal(v_mean[genes], v_std[genes])
             kids[vac, genes[vac]] = draws[vac]
@@ -199,38 +236,66 @@ def _survivors(pool: np.ndarray, fit: np.ndarray, n: int, tol: float):
     return pool[chosen].copy(), fit[chosen].copy()
 
 
-def differential_evolution(func: PopulationFunc, dim: int, *, population: int = 50,
-                           generations: int = 200, seed: int | None = 0,
-                           x0: np.ndarray | None = None,
-                           callback: Callable[[int, float], None] | None = None) -> OptimResult:
-    """scipy's ``differential_evolution`` on the same budget (about ``population``
+class DifferentialEvolution(ParamsMixin):
+    """scipy's ``differential_evolution`` on DIGA's budget (about ``population``
     individuals for ``generations`` generations), vectorised, unpolished."""
-    from scipy.optimize import differential_evolution as de
 
-    popsize = max(1, int(math.ceil(population / max(dim, 1))))
-    best: list[float] = []
-    state = {"evals": 0}
+    def __init__(self, *, population: int = 50, generations: int = 200,
+                 seed: int | None = 0):
+        self.population = population
+        self.generations = generations
+        self.seed = seed
 
-    def f(x):
-        x = np.asarray(x, float).reshape(dim, -1).T  # scipy passes (dim, S)
-        state["evals"] += x.shape[0]
-        return _finite(func(x))
+    def validate(self) -> None:
+        _check_budget(self.population, self.generations, 1)
 
-    def cb(intermediate_result):
-        best.append(float(intermediate_result.fun))
-        if callback is not None:
-            callback(len(best) - 1, best[-1])
+    def minimize(self, func: PopulationFunc, dim: int, *, x0: np.ndarray | None = None,
+                 callback: Callback | None = None) -> OptimResult:
+        """Minimise ``func`` (population -> values) over [0, 1]^dim."""
+        from scipy.optimize import differential_evolution as de
 
-    res = de(f, [(0.0, 1.0)] * dim, popsize=popsize, maxiter=generations, seed=seed,
-             vectorized=True, updating="deferred", polish=False, tol=0.0, atol=0.0,
-             x0=None if x0 is None else np.clip(x0, 0, 1), callback=cb)
-    pop = np.asarray(res.population, float)
-    energies = np.asarray(res.population_energies, float)
-    order = np.argsort(energies, kind="stable")
-    hist = {"best": np.asarray(best), "mean": np.full(len(best), np.nan)}
-    return OptimResult(x=np.asarray(res.x, float), fun=float(res.fun), population=pop[order],
-                       fitness=energies[order], history=hist, evaluations=state["evals"],
-                       method="de")
+        self.validate()
+        popsize = max(1, int(math.ceil(self.population / max(dim, 1))))
+        best: list[float] = []
+        state = {"evals": 0}
+
+        def f(x):
+            x = np.asarray(x, float).reshape(dim, -1).T  # scipy passes (dim, S)
+            state["evals"] += x.shape[0]
+            return _finite(func(x))
+
+        def cb(intermediate_result):
+            best.append(float(intermediate_result.fun))
+            if callback is not None:
+                callback(len(best) - 1, best[-1])
+
+        res = de(f, [(0.0, 1.0)] * dim, popsize=popsize, maxiter=self.generations,
+                 seed=self.seed, vectorized=True, updating="deferred", polish=False, tol=0.0,
+                 atol=0.0, x0=None if x0 is None else np.clip(x0, 0, 1), callback=cb)
+        pop = np.asarray(res.population, float)
+        energies = np.asarray(res.population_energies, float)
+        order = np.argsort(energies, kind="stable")
+        hist = {"best": np.asarray(best), "mean": np.full(len(best), np.nan)}
+        return OptimResult(x=np.asarray(res.x, float), fun=float(res.fun),
+                           population=pop[order], fitness=energies[order], history=hist,
+                           evaluations=state["evals"], method="de")
+
+
+#: optimiser name -> class
+OPTIMIZERS: dict[str, type[Diga] | type[DifferentialEvolution]] = {
+    "diga": Diga, "de": DifferentialEvolution}
+
+
+def make_optimizer(name: str, **settings: Any) -> Optimizer:
+    """The optimiser ``name`` (``OPTIMIZERS``) with those of ``settings`` it takes (the
+    others belong to the other optimiser and are ignored), validated."""
+    cls = OPTIMIZERS.get(name)
+    if cls is None:
+        raise ParameterError("optimizer", f"expected {' or '.join(OPTIMIZERS)} (got {name!r})")
+    names = set(cls._param_names())
+    opt = cls(**{k: v for k, v in settings.items() if k in names})
+    opt.validate()
+    return opt
 
 
 def polish(residuals: Callable[[np.ndarray], np.ndarray], x0: np.ndarray, *,

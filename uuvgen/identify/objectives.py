@@ -4,20 +4,20 @@ population of parameter sets at once (paper Sec. 3.2).
 Each channel of the LAAV model (Eq. 7, 21, 24-27, 32) is the second-order system of
 ``uuvgen.model.channel``::
 
-    y'' + 2 xi wn y' + wn^2 y = wn^2 T_k        on unit k, t in [t_k, t_{k+1})
+    y'' + 2 xi wn y' + wn^2 y = wn^2 T_k        on span k, t in [t_k, t_{k+1})
 
-A *unit* is a span of the trial over which the channel's target T_k is constant (a segment,
-cut wherever the channel's input changes). Every unit is simulated from the trial's own
-state (y_k, y'_k) at its start, so the units are independent and an error in one does not
-propagate. With ``C``, ``S`` the state-transition terms of ``channel.Dynamics`` and
-``sigma = xi wn``, the response on a unit is *linear* in its target::
+A *span* (``uuvgen.identify.spans``) is a stretch of the trial over which the channel's
+target T_k is constant (a segment, cut wherever the channel's input changes). Every span is
+simulated from the trial's own state (y_k, y'_k) at its start, so the spans are independent
+and an error in one does not propagate. With ``C``, ``S`` the state-transition terms of ``channel.Dynamics`` and
+``sigma = xi wn``, the response on a span is *linear* in its target::
 
     y(tau) = T_k h(tau) + f(tau),   h = 1 - C - sigma S,   f = y_k (C + sigma S) + y'_k S
 
 so every parameter that enters only through the targets is solved exactly, for each
 candidate, by linear least squares (variable projection): the gains K_dwz and K_ds
 (T_k = K (u_k/u_ref)^n delta_k), the roll trim c (T_k = atan(r_k u_k/g) + c u_k^2), and, when
-the trial logs no command, each unit's steady target itself (the level its response
+the trial logs no command, each span's steady target itself (the level its response
 settles to). The optimisers search only the nonlinear parameters: damping ratios, natural
 frequencies and the speed exponents n.
 
@@ -28,12 +28,20 @@ frequencies and the speed exponents n.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from uuvgen.identify.spans import Spans
+from uuvgen.model.params import CHANNELS, channel_rows
+
 #: a transient is over (C = S = 0 in float64 for every purpose here) once sigma tau > this
+#: (exp(-38) = 3e-17). ``uuvgen.model.channel`` cuts its transients at 45 for the same idea
+#: (its docstring says "40 e-folds"); the two should become one named constant there.
 SETTLED_SIGMA_TAU = 38.0
+#: ridge weight pulling a free span's steady target toward the span's mean: it only
+#: matters for a span whose response carries no information on its target (h ~ 0)
+FREE_TARGET_RIDGE = 1e-3
 
 
 def transition(zeta, omega_n, tau) -> tuple[np.ndarray, np.ndarray]:
@@ -113,59 +121,14 @@ class Param:
         return (v - self.lo) / (self.hi - self.lo)
 
 
-# Bounds (physical meaning, Sec. 2): damping ratios of a vehicle's channels lie between
-# lightly damped and strongly overdamped; surge is overdamped (Eq. 7: zeta > 1). Natural
-# frequencies from a fraction of a mHz (a slow roll) up to ~5 rad/s (a fin response of
-# 0.2 s); speed exponents from none to beyond the n = 2 of lift ~ u^2.
-ZETA_SURGE = (1.0005, 6.0)
-ZETA = (0.05, 3.0)
-OMEGA = (1e-3, 5.0)
-EXPONENT = (-1.0, 4.0)
-
-
 def channel_params(channel: str) -> list[Param]:
-    """Every nonlinear parameter of a channel, in the order of its ``theta`` vector."""
-    if channel == "speed":
-        return [Param("zeta", *ZETA_SURGE), Param("omega_n", *OMEGA, log=True, unit="rad/s")]
-    if channel in ("yaw", "pitch"):
-        return [Param("zeta", *ZETA), Param("omega_n", *OMEGA, log=True, unit="rad/s"),
-                Param("gain_speed_exponent", *EXPONENT)]
-    if channel == "roll":
-        return [Param("zeta", *ZETA), Param("omega_n", *OMEGA, log=True, unit="rad/s"),
-                Param("recovery_zeta", *ZETA),
-                Param("recovery_omega_n", *OMEGA, log=True, unit="rad/s")]
-    raise ValueError(f"unknown channel {channel!r}")
-
-
-@dataclass
-class Units:
-    """The fit units of one channel (arrays of K, SI).
-
-    ``start`` onset times; ``lo``/``hi`` the range each onset may be refined in (equal when
-    the switch time is known); ``refine`` whether the onset is this channel's to refine.
-    ``command``: rudder / stern plane (rad), or the logged speed setting (m/s) for the
-    speed channel, NaN when not logged. ``speed``: the speed setting on the unit (m/s;
-    gains and roll). ``yaw_rate``: the steady yaw rate on the unit (rad/s; roll).
-    ``turning``: the roll uses its turning dynamics (else its recovery).
-    ``source``: what made each boundary (for the report).
-    """
-
-    start: np.ndarray
-    lo: np.ndarray
-    hi: np.ndarray
-    refine: np.ndarray
-    command: np.ndarray
-    speed: np.ndarray
-    yaw_rate: np.ndarray
-    turning: np.ndarray
-    source: list[str] = field(default_factory=list)
-
-    def __len__(self) -> int:
-        return len(self.start)
-
-    def copy_with_starts(self, start: np.ndarray) -> Units:
-        return Units(np.asarray(start, float), self.lo, self.hi, self.refine, self.command,
-                     self.speed, self.yaw_rate, self.turning, list(self.source))
+    """Every nonlinear parameter of a channel, in the order of its ``theta`` vector: the
+    rows of ``uuvgen.model.params.PARAMETERS`` with search bounds, in table order."""
+    if channel not in CHANNELS:
+        raise ValueError(f"unknown channel {channel!r}")
+    return [Param(r.fit_name or r.name, r.bounds[0], r.bounds[1], log=r.log,
+                  unit="" if r.si_unit == "1" else r.si_unit)
+            for r in channel_rows(channel, searched=True) if r.bounds is not None]
 
 
 @dataclass
@@ -192,22 +155,22 @@ def _line_at(x: np.ndarray, y: np.ndarray, w: np.ndarray) -> tuple[float, float]
 
 
 class ChannelProblem:
-    """One channel's fit: the units' samples flattened, and the residuals of a population.
+    """One channel's fit: the spans' samples flattened, and the residuals of a population.
 
-    ``mode``: ``"free"`` (each unit's steady target solved per candidate), ``"fixed"``
-    (known targets: ``units.command``, the speed channel with a logged speed setting),
+    ``mode``: ``"free"`` (each span's steady target solved per candidate), ``"fixed"``
+    (known targets: ``spans.command``, the speed channel with a logged speed setting),
     ``"gain"`` (T = K (u/u_ref)^n command, K solved), ``"roll"`` (T = atan(r u/g) + c u^2,
     c solved unless ``trim`` is given). ``fixed`` holds the values of the parameters of
     ``channel_params(channel)`` that are not searched.
     """
 
-    def __init__(self, channel: str, signal: Signal, units: Units, t_end: float, *,
+    def __init__(self, channel: str, signal: Signal, spans: Spans, t_end: float, *,
                  mode: str, fixed: dict[str, float] | None = None,
                  u_ref: float = 1.0, gravity: float = 9.8, trim: float | None = None,
                  backward_samples: int = 6):
         self.channel = channel
         self.signal = signal
-        self.units = units
+        self.spans = spans
         self.t_end = float(t_end)
         self.mode = mode
         self.all_params = channel_params(channel)
@@ -223,7 +186,7 @@ class ChannelProblem:
     def _build(self) -> None:
         t, y = self.signal.t, self.signal.y
         self._dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
-        u = self.units
+        u = self.spans
         starts = np.asarray(u.start, float)
         k = len(starts)
         bounds = np.searchsorted(t, starts - 1e-9, side="left")
@@ -235,10 +198,10 @@ class ChannelProblem:
         idx = np.concatenate([np.arange(bounds[j], bounds[j + 1]) for j in range(k)]) \
             if k else np.zeros(0, int)
         self.sample_index = idx
-        self.unit_of = np.repeat(np.arange(k), counts)
+        self.span_of = np.repeat(np.arange(k), counts)
         self.t = t[idx]
         self.y = y[idx]
-        self.tau = self.t - starts[self.unit_of]
+        self.tau = self.t - starts[self.span_of]
         # initial state of each unit: the trial's state at its start
         y0 = np.empty(k)
         v0 = np.empty(k)
@@ -247,33 +210,29 @@ class ChannelProblem:
             y0[j], v0[j] = self.initial_state(float(starts[j]), first)
         self.y0 = y0
         self.v0 = v0
-        self.y0_s = y0[self.unit_of]
-        self.v0_s = v0[self.unit_of]
+        self.y0_s = y0[self.span_of]
+        self.v0_s = v0[self.span_of]
         # reduceat needs non-empty groups: keep the offsets of non-empty units
         self.nonempty = counts > 0
         self.offsets = np.r_[0, np.cumsum(counts)][:-1][self.nonempty]
-        self.turning_s = np.asarray(u.turning, bool)[self.unit_of]
+        self.turning_s = np.asarray(u.turning, bool)[self.span_of]
         # unit means (the ridge target of a free unit with no information)
         self.ymean = np.zeros(k)
         if len(idx):
             sums = np.add.reduceat(self.y, self.offsets) if len(self.offsets) else np.zeros(0)
             self.ymean[self.nonempty] = sums / counts[self.nonempty]
         self.ymean[~self.nonempty] = y0[~self.nonempty]
-        self._unit_lo = np.r_[0, np.cumsum(counts)][:-1].astype(np.int64)
-        self._unit_hi = (self._unit_lo + counts).astype(np.int64)
+        self._span_lo = np.r_[0, np.cumsum(counts)][:-1].astype(np.int64)
+        self._span_hi = (self._span_lo + counts).astype(np.int64)
         self._cy = np.r_[0.0, np.cumsum(self.y)]
         self._cyy = np.r_[0.0, np.cumsum(self.y * self.y)]
 
     def with_starts(self, start: np.ndarray) -> ChannelProblem:
-        """The same problem with the units' onsets moved to ``start``."""
-        new = object.__new__(ChannelProblem)
-        new.__dict__.update({k: v for k, v in self.__dict__.items()
-                             if k in ("channel", "signal", "t_end", "mode", "all_params",
-                                      "fixed", "params", "u_ref", "gravity", "trim",
-                                      "backward_samples")})
-        new.units = self.units.copy_with_starts(start)
-        new._build()
-        return new
+        """The same problem with the spans' onsets moved to ``start``."""
+        return ChannelProblem(self.channel, self.signal, self.spans.copy_with_starts(start),
+                              self.t_end, mode=self.mode, fixed=self.fixed, u_ref=self.u_ref,
+                              gravity=self.gravity, trim=self.trim,
+                              backward_samples=self.backward_samples)
 
     def thinned(self, stride: int) -> ChannelProblem:
         """A view keeping every ``stride``-th sample of each unit (its first included),
@@ -284,19 +243,19 @@ class ChannelProblem:
         new = object.__new__(ChannelProblem)
         new.__dict__.update(self.__dict__)
         keep = np.zeros(self.n_samples, bool)
-        for a, b in zip(self._unit_lo, self._unit_hi, strict=True):
+        for a, b in zip(self._span_lo, self._span_hi, strict=True):
             keep[a:b:stride] = True
         idx = np.flatnonzero(keep)
         new.t, new.y, new.tau = self.t[idx], self.y[idx], self.tau[idx]
-        new.unit_of = self.unit_of[idx]
+        new.span_of = self.span_of[idx]
         new.sample_index = self.sample_index[idx]
-        new.counts = np.bincount(new.unit_of, minlength=len(self.counts))
-        new.y0_s, new.v0_s = self.y0[new.unit_of], self.v0[new.unit_of]
-        new.turning_s = np.asarray(self.units.turning, bool)[new.unit_of]
+        new.counts = np.bincount(new.span_of, minlength=len(self.counts))
+        new.y0_s, new.v0_s = self.y0[new.span_of], self.v0[new.span_of]
+        new.turning_s = np.asarray(self.spans.turning, bool)[new.span_of]
         new.nonempty = new.counts > 0
         new.offsets = np.r_[0, np.cumsum(new.counts)][:-1][new.nonempty]
-        new._unit_lo = np.r_[0, np.cumsum(new.counts)][:-1].astype(np.int64)
-        new._unit_hi = (new._unit_lo + new.counts).astype(np.int64)
+        new._span_lo = np.r_[0, np.cumsum(new.counts)][:-1].astype(np.int64)
+        new._span_hi = (new._span_lo + new.counts).astype(np.int64)
         new._cy = np.r_[0.0, np.cumsum(new.y)]
         new._cyy = np.r_[0.0, np.cumsum(new.y * new.y)]
         return new
@@ -363,6 +322,10 @@ class ChannelProblem:
             f[:, cols] = self.y0_s[cols][None, :] * a + self.v0_s[cols][None, :] * s
         return h, f
 
+    def basis(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """h, f of the module doc (P, M) for a population ``theta`` (P, d)."""
+        return self._basis(*self._dynamics(self.full(theta)))
+
     def _sum(self, x: np.ndarray) -> np.ndarray:
         """Per-unit sums of (P, M) -> (P, K) (0 for empty units)."""
         out = np.zeros((x.shape[0], len(self.counts)))
@@ -373,11 +336,11 @@ class ChannelProblem:
     def gain_scale(self, exponent: np.ndarray) -> np.ndarray:
         """(P, K) speed scale (u_k/u_ref)^n of the gains times the command."""
         # a speed setting of 0 (or below) is held at 0.1 % of u_ref: finite for n < 0
-        u = np.maximum(np.nan_to_num(np.asarray(self.units.speed, float)),
+        u = np.maximum(np.nan_to_num(np.asarray(self.spans.speed, float)),
                        1e-3 * self.u_ref) / self.u_ref
         n = np.asarray(exponent, float)[:, None]
         scale = np.where(n == 0.0, 1.0, np.power(u[None, :], n))
-        return scale * np.nan_to_num(np.asarray(self.units.command, float))[None, :]
+        return scale * np.nan_to_num(np.asarray(self.spans.command, float))[None, :]
 
     def evaluate(self, theta: np.ndarray) -> dict[str, np.ndarray]:
         """Residuals (P, M), per-unit targets (P, K) and the solved linear parameter (P,)
@@ -388,15 +351,15 @@ class ChannelProblem:
         d = self.y[None, :] - f
         p = h.shape[0]
         lin = np.full(p, np.nan)
-        uo = self.unit_of
+        uo = self.span_of
         if self.mode == "free":
-            lam = 1e-3
+            lam = FREE_TARGET_RIDGE
             num = self._sum(h * d) + lam * self.ymean[None, :]
             den = self._sum(h * h) + lam
             targets = num / den
             r = d - targets[:, uo] * h
         elif self.mode == "fixed":
-            targets = np.tile(np.asarray(self.units.command, float), (p, 1))
+            targets = np.tile(np.asarray(self.spans.command, float), (p, 1))
             r = d - targets[:, uo] * h
         elif self.mode == "gain":
             s = self.gain_scale(v["gain_speed_exponent"])          # (P, K)
@@ -406,8 +369,8 @@ class ChannelProblem:
             targets = lin[:, None] * s
             r = d - lin[:, None] * g
         elif self.mode == "roll":
-            uu = np.asarray(self.units.speed, float)
-            a_k = np.arctan(np.asarray(self.units.yaw_rate, float) * uu / self.gravity)
+            uu = np.asarray(self.spans.speed, float)
+            a_k = np.arctan(np.asarray(self.spans.yaw_rate, float) * uu / self.gravity)
             b_k = uu * uu
             d2 = d - a_k[uo][None, :] * h
             g = b_k[uo][None, :] * h
@@ -439,17 +402,17 @@ class ChannelProblem:
         s_turn = float(np.min(v["zeta"] * v["omega_n"]))
         if two:
             s_rec = float(np.min(v["recovery_zeta"] * v["recovery_omega_n"]))
-            smin_u = np.where(np.asarray(self.units.turning, bool), s_turn, s_rec)
+            smin_u = np.where(np.asarray(self.spans.turning, bool), s_turn, s_rec)
         else:
             smin_u = np.full(k, s_turn)
         tau_cut = SETTLED_SIGMA_TAU / np.maximum(smin_u, 1e-300)
         # per unit: live samples [a_k, c_k), settled [c_k, b_k) (tau increases in a unit)
-        a = self._unit_lo
-        b = self._unit_hi
+        a = self._span_lo
+        b = self._span_hi
         c = a + self._count_below(tau_cut)
         n_live = c - a
         live_idx = slice(None) if int(n_live.sum()) == m else _ranges(a, n_live)
-        uo = self.unit_of[live_idx]
+        uo = self.span_of[live_idx]
         ml = len(uo)
         tau = self.tau[live_idx]
         if ml:
@@ -480,10 +443,10 @@ class ChannelProblem:
         sy = self._cy[b] - self._cy[c]
         syy = self._cyy[b] - self._cyy[c]
         if self.mode == "free":
-            lam = 1e-3
+            lam = FREE_TARGET_RIDGE
             targets = (hd + sy[None, :] + lam * self.ymean[None, :]) / (hh + n_s[None, :] + lam)
         elif self.mode == "fixed":
-            targets = np.tile(np.asarray(self.units.command, float), (p, 1))
+            targets = np.tile(np.asarray(self.spans.command, float), (p, 1))
         elif self.mode == "gain":
             sc = self.gain_scale(v["gain_speed_exponent"])
             if sc.shape[0] != p:
@@ -493,8 +456,8 @@ class ChannelProblem:
             gain = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
             targets = gain[:, None] * sc
         elif self.mode == "roll":
-            uu = np.asarray(self.units.speed, float)
-            a_k = np.arctan(np.asarray(self.units.yaw_rate, float) * uu / self.gravity)
+            uu = np.asarray(self.spans.speed, float)
+            a_k = np.arctan(np.asarray(self.spans.yaw_rate, float) * uu / self.gravity)
             b_k = uu * uu
             if self.trim is None:
                 num = np.sum(b_k[None, :] * (hd - a_k[None, :] * hh + sy - a_k * n_s), axis=1)
@@ -514,7 +477,7 @@ class ChannelProblem:
         """Per unit, the number of samples with tau < tau_cut[k]."""
         out = np.empty(len(self.counts), dtype=np.int64)
         for k in range(len(self.counts)):
-            a, b = self._unit_lo[k], self._unit_hi[k]
+            a, b = self._span_lo[k], self._span_hi[k]
             out[k] = np.searchsorted(self.tau[a:b], tau_cut[k], side="left")
         return out
 
@@ -527,10 +490,10 @@ class ChannelProblem:
         return self.evaluate(self.from_unit(np.asarray(x, float)[None, :]))["residuals"][0]
 
     # ------------------------------------------------------------------ onsets
-    def unit_model(self, j: int, start: float, t: np.ndarray, target: float,
+    def span_model(self, j: int, start: float, t: np.ndarray, target: float,
                    v: dict[str, float], y0: float, v0: float) -> np.ndarray:
         """The model on unit ``j`` started at ``start`` from (y0, v0), at times ``t``."""
-        turning = bool(self.units.turning[j]) or self.channel != "roll"
+        turning = bool(self.spans.turning[j]) or self.channel != "roll"
         z = v["zeta"] if turning else v["recovery_zeta"]
         w = v["omega_n"] if turning else v["recovery_omega_n"]
         c, s = transition(z, w, np.maximum(t - start, 0.0))
@@ -582,14 +545,14 @@ class ChannelProblem:
         t, y = self.signal.t, self.signal.y
         dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
         step = step_s or dt / 5.0
-        starts = np.asarray(self.units.start, float).copy()
+        starts = np.asarray(self.spans.start, float).copy()
         k = len(starts)
         for j in range(1, k):
-            if not self.units.refine[j]:
+            if not self.spans.refine[j]:
                 continue
-            lo = max(float(self.units.lo[j]), starts[j - 1] + dt)
+            lo = max(float(self.spans.lo[j]), starts[j - 1] + dt)
             nxt = starts[j + 1] if j + 1 < k else self.t_end
-            hi = min(float(self.units.hi[j]), nxt - dt)
+            hi = min(float(self.spans.hi[j]), nxt - dt)
             if hi <= lo:
                 continue
             cand = np.arange(lo, hi + 1e-9, step)
@@ -600,13 +563,13 @@ class ChannelProblem:
             ts, ys = t[sel], y[sel]
             if len(ts) < 2:
                 continue
-            prev = self.unit_model(j - 1, starts[j - 1], ts, targets[j - 1], v,
+            prev = self.span_model(j - 1, starts[j - 1], ts, targets[j - 1], v,
                                    self.y0[j - 1], self.v0[j - 1])
             cost = np.empty(len(cand))
             i_prev0 = int(np.searchsorted(t, starts[j - 1] - 1e-9))
             for n, c in enumerate(cand):
                 y0, v0 = self.initial_state(c, i_prev0)
-                new = self.unit_model(j, c, ts, targets[j], v, y0, v0)
+                new = self.span_model(j, c, ts, targets[j], v, y0, v0)
                 model = np.where(ts < c - 1e-9, prev, new)
                 cost[n] = float(np.sum((ys - model) ** 2))
             starts[j] = float(cand[int(np.argmin(cost))])
@@ -627,7 +590,7 @@ def polish_with_onsets(prob: ChannelProblem, x0: np.ndarray, *, max_nfev: int = 
     from scipy.optimize import least_squares
     from scipy.sparse import lil_matrix
 
-    u = prob.units
+    u = prob.spans
     starts = np.asarray(u.start, float)
     k = len(starts)
     idx = [j for j in range(1, k) if u.refine[j] and u.hi[j] > u.lo[j]]

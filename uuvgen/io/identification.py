@@ -41,70 +41,79 @@ import json
 import math
 import os
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from uuvgen.errors import ArtefactError
+from uuvgen.identify.report import summary
 from uuvgen.io.artefact import _decode, create_artefact, open_artefact, write_dataset
+from uuvgen.model.params import SIGNALS
+
+if TYPE_CHECKING:
+    from uuvgen.identify.result import LaavFit
 
 CHANNELS = ("speed", "yaw", "roll", "pitch")
-_SI = {"speed": "m/s", "yaw": "rad/s", "roll": "rad", "pitch": "rad"}
+#: the ``signal`` attribute of each channel's group
 _SIGNAL = {"speed": "surge speed u", "yaw": "heading rate", "roll": "roll", "pitch": "pitch"}
 
 
-def _clean(o: Any) -> Any:
+def jsonable(o: Any) -> Any:
+    """``o`` with NaN/inf as None, numpy scalars and arrays as numbers and lists, keys as
+    strings: what ``json.dumps`` accepts and a reader can rely on."""
     if isinstance(o, dict):
-        return {str(k): _clean(v) for k, v in o.items()}
+        return {str(k): jsonable(v) for k, v in o.items()}
     if isinstance(o, list | tuple):
-        return [_clean(v) for v in o]
+        return [jsonable(v) for v in o]
     if isinstance(o, np.generic):
         o = o.item()
     if isinstance(o, float) and not math.isfinite(o):
         return None
     if isinstance(o, np.ndarray):
-        return _clean(o.tolist())
+        return jsonable(o.tolist())
     return o
 
 
 def dumps(o: Any) -> str:
     """JSON of ``o`` with NaN/inf as null and numpy scalars as numbers."""
-    return json.dumps(_clean(o), sort_keys=True)
+    return json.dumps(jsonable(o), sort_keys=True)
 
 
-def write_identification(path: str | os.PathLike, ident, *, vehicle_yaml: str = "",
+def write_identification(path: str | os.PathLike, result: LaavFit, *, vehicle_yaml: str = "",
                          force: bool = False, attrs: dict[str, Any] | None = None) -> Path:
-    """Write a fitted ``LaavIdentifier`` as an ``identification`` artefact, atomically."""
+    """Write an identification's ``LaavFit`` (``LaavIdentifier.result_``) as an
+    ``identification`` artefact, atomically."""
+    s = result.settings
     root: dict[str, Any] = {
-        "trial": ident.trial_name,
-        "window_start_s": float(ident.window_[0]),
-        "window_end_s": float(ident.window_[1]),
-        "seed": int(ident.seed),
-        "optimizer": ident.optimizer,
-        "polish": bool(ident.polish),
-        "params_json": dumps(ident.params_),
-        "identified_json": dumps(ident.identified_),
-        "stderr_json": dumps(ident.stderr_),
-        "spread_json": dumps(ident.spread_),
-        "rmse_json": dumps(ident.rmse_),
-        "stages_json": dumps(ident.stages_),
-        "summary_json": dumps(ident.summary()),
-        "notes_json": dumps(ident.notes_),
+        "trial": result.trial_name,
+        "window_start_s": float(result.window[0]),
+        "window_end_s": float(result.window[1]),
+        "seed": int(s["seed"]),
+        "optimizer": s["optimizer"],
+        "polish": bool(s["polish"]),
+        "params_json": dumps(result.values),
+        "identified_json": dumps(result.identified),
+        "stderr_json": dumps(result.stderr),
+        "spread_json": dumps(result.spread),
+        "rmse_json": dumps(result.rmse),
+        "stages_json": dumps(result.stages),
+        "summary_json": dumps(summary(result)),
+        "notes_json": dumps(result.notes),
         "vehicle_yaml": vehicle_yaml,
     }
-    for key, value in (getattr(ident, "source", None) or {}).items():
+    for key, value in (result.source or {}).items():
         root[f"source_{key}"] = value
     root.update(attrs or {})
     with create_artefact(path, "identification", root, force=force) as f:
         for ch in CHANNELS:
-            fit = ident.fits_.get(ch)
+            fit = result.fits.get(ch)
             if fit is None:
                 continue
             g = f.create_group(ch)
-            si = _SI[ch]
+            si = SIGNALS[ch].si_unit
             g.attrs["signal"] = _SIGNAL[ch]
             g.attrs["mode"] = fit["mode"]
-            g.attrs["rmse"] = float(ident.rmse_.get(ch, np.nan))
+            g.attrs["rmse"] = float(result.rmse.get(ch, np.nan))
             g.attrs["params_json"] = dumps(fit["params"])
             write_dataset(g, "t", fit["t"], "s")
             write_dataset(g, "measured", fit["measured"], si)
@@ -122,7 +131,7 @@ def write_identification(path: str | os.PathLike, ident, *, vehicle_yaml: str = 
             write_dataset(gu, "speed", u["speed"], "m/s")
             write_dataset(gu, "turning", np.asarray(u["turning"], np.int8), "1")
             write_dataset(gu, "samples", np.asarray(u["samples"], np.int64), "1")
-            hist = ident.history_.get(ch)
+            hist = result.history.get(ch)
             if hist:
                 gh = g.create_group("history")
                 for key in ("best", "mean"):

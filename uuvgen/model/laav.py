@@ -47,15 +47,25 @@ class CommandTable:
         return float(self.t[-1] + self.duration[-1])
 
 
-def _steady(target, command, gain: float, speed: float, where: str, channel: str):
+def _steady(target, command, gain: float, speed: float, where: str, channel: str,
+            limit: float | None = None):
     """(steady target, command) of one channel on a segment that gives either: the target
-    means command = target / K(u); the command (0 if absent) means target = K(u) command."""
+    means command = target / K(u); the command (0 if absent) means target = K(u) command.
+    A fin with a saturation ``limit`` (rad) holds at most +-limit: a larger command
+    saturates; a target that needs more is an error."""
     if target is not None:
         if target != 0.0 and gain == 0.0:
             raise ConfigError(f"{where}: the vehicle's {channel} gain is 0 at the speed setting "
                               f"{speed:g} m/s; expected a speed > 0")
-        return target, (target / gain if gain else 0.0)
+        command = target / gain if gain else 0.0
+        if limit is not None and abs(command) > limit:
+            raise ConfigError(f"{where}: needs a fin angle of {math.degrees(command):.3g} deg "
+                              f"at {speed:g} m/s; expected at most the vehicle's "
+                              f"{math.degrees(limit):g} deg limit")
+        return target, command
     command = command or 0.0
+    if limit is not None:
+        command = min(max(command, -limit), limit)
     return gain * command, command
 
 
@@ -71,9 +81,10 @@ def command_table(mission: Mission, vehicle: Vehicle, gravity_mps2: float,
         if seg.speed is not None:
             speed = seg.speed
         r, rudder = _steady(seg.yaw_rate, seg.rudder, vehicle.yaw.gain_at(speed), speed,
-                            f"{source}: segments[{i}].yaw_rate", "yaw")
+                            f"{source}: segments[{i}].yaw_rate", "yaw", vehicle.yaw.rudder_limit)
         theta, stern = _steady(seg.pitch, seg.stern, vehicle.pitch.gain_at(speed), speed,
-                               f"{source}: segments[{i}].pitch", "pitch")
+                               f"{source}: segments[{i}].pitch", "pitch",
+                               vehicle.pitch.stern_limit)
         if abs(theta) >= math.radians(80):
             raise ConfigError(f"{source}: segments[{i}]: steady pitch {math.degrees(theta):.1f} deg; "
                               "expected |pitch| < 80 deg")

@@ -1,0 +1,303 @@
+"""The four channels' fits: which parameters a window can identify, the problem each
+channel solves, and what its solution means for the vehicle (paper Sec. 3.2).
+
+Each ``fit_<channel>`` builds the channel's spans (``spans``), decides what is identifiable
+(a channel with no speed change, turn, dive or climb in the window keeps the prior's
+dynamics; a gain needs the command logged; a gain's speed exponent needs more than one
+speed setting), solves with ``fit.fit_channel`` and records the outcome in the ``Ledger``:
+values, identified-or-why-not, notes, standard errors and spreads, keyed by the Table 2
+keys of ``uuvgen.model.params.PARAMETERS``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from uuvgen.identify.fit import ChannelFit, Search, fit_channel, uncertainty
+from uuvgen.identify.objectives import ChannelProblem, Signal
+from uuvgen.identify.spans import (
+    Spans,
+    SpeedSettings,
+    commanded,
+    moving_spans,
+    plane_spans,
+    roll_spans,
+    segment_starts,
+    speed_spans,
+)
+
+#: a set of speeds spans "more than one speed setting" when max > this x min
+SPEED_SPREAD = 1.1
+#: an identified gain reference speed is rounded to this many decimals (m/s)
+U_REF_DECIMALS = 2
+
+
+@dataclass
+class Ledger:
+    """What the channel fits decide, by Table 2 key: ``params`` (SI; starts as the prior's
+    ``prior``), ``identified`` (True, or why the value is the prior's), ``notes``,
+    ``stderr``, ``spread``; and ``fits``: channel -> ``ChannelFit``."""
+
+    prior: dict[str, float]
+    params: dict[str, float] = field(default_factory=dict)
+    identified: dict[str, Any] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+    stderr: dict[str, float] = field(default_factory=dict)
+    spread: dict[str, float] = field(default_factory=dict)
+    fits: dict[str, ChannelFit] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not self.params:
+            self.params = dict(self.prior)
+
+    def mark(self, key: str, identified: bool, reason: str | None = None) -> None:
+        self.identified[key] = True if identified else (reason or "kept from the prior")
+
+    def keep(self, keys: tuple[str, ...], reason: str | None) -> None:
+        for key in keys:
+            self.mark(key, False, reason)
+
+    def set(self, values: dict[str, float]) -> None:
+        """Identified values: set, then marked, in the order given."""
+        self.params.update(values)
+        for key in values:
+            self.mark(key, True)
+
+    def solved(self, fit: ChannelFit) -> None:
+        self.fits[fit.channel] = fit
+        self.notes.extend(fit.notes)
+
+    def add_uncertainty(self, fit: ChannelFit, names: dict[str, str],
+                        linear: str | None = None) -> None:
+        stderr, spread = uncertainty(fit, names, linear)
+        self.stderr.update(stderr)
+        self.spread.update(spread)
+
+
+# ---------------------------------------------------------------------------------------
+def fit_speed(signal: Signal, segments, switches, t0: float, t1: float, active: bool,
+              onset_range_s: float, search: Search, ledger: Ledger) -> SpeedSettings:
+    """The surge (xi_1, omega_n1) over the speed spans; returns the speed settings the
+    other channels' targets take."""
+    spans, mode = speed_spans(switches, segments.speed, t0, t1, onset_range_s)
+    identifiable = active and len(spans) >= 2
+    fixed: dict[str, float] = {}
+    if not identifiable:
+        why = ("not requested" if not active else
+               "the window holds no speed change (one speed setting)")
+        fixed = {"zeta": ledger.prior["xi_1"], "omega_n": ledger.prior["omega_n1"]}
+        if active:
+            ledger.notes.append(f"speed: {why}: xi_1, omega_n1 cannot be identified and "
+                                "are kept from the prior vehicle")
+        ledger.keep(("xi_1", "omega_n1"), why)
+
+    def build(u: Spans) -> ChannelProblem:
+        return ChannelProblem("speed", signal, u, t1, mode=mode, fixed=fixed)
+
+    fit = fit_channel("speed", build, spans, search)
+    ledger.solved(fit)
+    if identifiable:
+        v = fit.values()
+        ledger.set({"xi_1": v["zeta"], "omega_n1": v["omega_n"]})
+        ledger.add_uncertainty(fit, {"zeta": "xi_1", "omega_n": "omega_n1"})
+    return SpeedSettings(fit.spans.start.copy(), fit.evaluation()["targets"][0].copy())
+
+
+@dataclass(frozen=True)
+class _Plane:
+    """The keys and words of a plane channel."""
+
+    gain: str
+    zeta: str
+    omega_n: str
+    exponent: str
+    u_ref: str
+    what: str
+    moving: tuple[str, ...]
+    manoeuvres: str
+
+
+_PLANES = {
+    "yaw": _Plane("K_dwz", "xi_2", "omega_n2", "yaw_gain_speed_exponent",
+                  "yaw_gain_reference_speed", "turn", ("turn_port", "turn_starboard"),
+                  "turns"),
+    "pitch": _Plane("K_ds", "xi_5", "omega_n5", "pitch_gain_speed_exponent",
+                    "pitch_gain_reference_speed", "dive or climb", ("dive", "climb"),
+                    "dives and climbs"),
+}
+
+
+@dataclass
+class PlaneFit:
+    """A plane channel's outcome the roll needs: its spans, steady targets, turning."""
+
+    spans: Spans
+    targets: np.ndarray
+    turning: np.ndarray
+
+
+def fit_plane(channel: str, signal: Signal, segs, switches, speed: SpeedSettings, t0: float,
+              t1: float, active: bool, onset_range_s: float, search: Search,
+              ledger: Ledger) -> PlaneFit:
+    """Yaw (rudder; K_dwz, xi_2, omega_n2, n) or pitch (stern plane; K_ds, xi_5, omega_n5,
+    n) over the channel's spans."""
+    k = _PLANES[channel]
+    seg_starts, seg_labels = segment_starts(segs, t0, t1)
+    spans, mode = plane_spans(switches, seg_starts, speed, t0, t1, onset_range_s)
+    if mode == "gain":
+        has_move = bool(np.any(commanded(spans)))
+    else:
+        has_move = any(lab in k.moving for lab in seg_labels)
+    identifiable = active and has_move
+    fixed: dict[str, float] = {}
+    why = None
+    if not identifiable:
+        why = "not requested" if not active else f"the window holds no {k.what} segment"
+        fixed = {"zeta": ledger.prior[k.zeta], "omega_n": ledger.prior[k.omega_n]}
+        if active:
+            ledger.notes.append(f"{channel}: {why}: {k.zeta}, {k.omega_n}"
+                                + (f", {k.gain}" if mode == "gain" else "")
+                                + " cannot be identified and are kept from the prior")
+        ledger.keep((k.zeta, k.omega_n), why)
+    u_ref, fit_exponent = _gain_law(channel, k, spans, mode, identifiable, why, t1, fixed,
+                                    ledger)
+
+    def build(u: Spans) -> ChannelProblem:
+        uu = u.copy_with_starts(u.start)
+        uu.speed = speed.at(uu.start)
+        return ChannelProblem(channel, signal, uu, t1, mode=mode, fixed=fixed, u_ref=u_ref)
+
+    fit = fit_channel(channel, build, spans, search)
+    ledger.solved(fit)
+    ev = fit.evaluation()
+    v = fit.values()
+    if identifiable:
+        ledger.set({k.zeta: v["zeta"], k.omega_n: v["omega_n"]})
+    if mode == "gain" and identifiable:
+        ledger.set({k.gain: float(ev["linear"][0])})
+    else:
+        ledger.mark(k.gain, False, "no command logged" if mode == "free" else why)
+    if fit_exponent:
+        ledger.params[k.exponent] = v["gain_speed_exponent"]
+        ledger.params[k.u_ref] = u_ref
+        ledger.mark(k.exponent, True)
+    elif ledger.params[k.exponent] != 0.0:
+        ledger.params[k.u_ref] = u_ref
+    if identifiable:
+        ledger.add_uncertainty(fit, {"zeta": k.zeta, "omega_n": k.omega_n,
+                                     "gain_speed_exponent": k.exponent},
+                               linear=k.gain if mode == "gain" else None)
+    turning = moving_spans(fit.spans, mode, seg_starts, seg_labels, k.moving, t1)
+    return PlaneFit(fit.spans, ev["targets"][0], turning)
+
+
+def _gain_law(channel: str, k: _Plane, spans: Spans, mode: str, identifiable: bool,
+              why: str | None, t1: float, fixed: dict[str, float],
+              ledger: Ledger) -> tuple[float, bool]:
+    """The gain's reference speed u_ref and whether its speed exponent n is fitted (the
+    commanded spans hold more than one speed setting); else n is fixed at the prior's."""
+    u_ref = ledger.prior[k.u_ref]
+    moving = commanded(spans) if mode == "gain" else np.zeros(len(spans), bool)
+    moving_speeds = spans.speed[moving]
+    n_speeds_ok = (len(moving_speeds) > 0 and
+                   np.max(moving_speeds) > SPEED_SPREAD * max(np.min(moving_speeds), 1e-6))
+    fit_exponent = identifiable and mode == "gain" and bool(n_speeds_ok)
+    if not math.isfinite(u_ref):
+        if fit_exponent:
+            # the duration-weighted mean speed of the commanded spans
+            w = np.array([spans.duration(j, t1) for j in range(len(spans))])
+            u_ref = round(float(np.sum(spans.speed[moving] * w[moving])
+                                / max(np.sum(w[moving]), 1e-9)), U_REF_DECIMALS)
+        else:
+            u_ref = 1.0
+    if not fit_exponent:
+        fixed["gain_speed_exponent"] = ledger.prior[k.exponent]
+        if mode == "gain" and identifiable:
+            ledger.mark(k.exponent, False, f"the window's {'turns' if channel == 'yaw' else 'dives/climbs'} "
+                        "span one speed setting")
+            ledger.notes.append(f"{channel}: {k.exponent} kept at the prior "
+                                f"({ledger.prior[k.exponent]:g}): the window's "
+                                f"{k.manoeuvres} hold one speed setting")
+        else:
+            ledger.mark(k.exponent, False, "no command logged" if mode == "free" else why)
+    return u_ref, fit_exponent
+
+
+# ---------------------------------------------------------------------------------------
+def fit_roll(signal: Signal, yaw: PlaneFit, speed: SpeedSettings, t1: float, active: bool,
+             gravity: float, search: Search, ledger: Ledger) -> None:
+    """Roll: turning (xi_3, omega_n3) and recovery (xi_4, omega_n4, varsigma) dynamics and
+    the trim c, over the yaw's spans."""
+    spans = roll_spans(yaw.spans, yaw.targets, yaw.turning, speed)
+    fixed = _roll_identifiability(signal, spans, t1, active, ledger)
+    trim = None if active else ledger.prior["roll_trim"]
+
+    def build(u: Spans) -> ChannelProblem:
+        return ChannelProblem("roll", signal, u, t1, mode="roll", fixed=fixed,
+                              gravity=gravity, trim=trim)
+
+    fit = fit_channel("roll", build, spans, search)
+    ledger.solved(fit)
+    prob = fit.problem
+    v = fit.values()
+    names: dict[str, str] = {}
+    if "zeta" not in fixed:
+        ledger.set({"xi_3": v["zeta"], "omega_n3": v["omega_n"]})
+        names.update(zeta="xi_3", omega_n="omega_n3")
+    if "recovery_zeta" not in fixed:
+        z4, w4 = v["recovery_zeta"], v["recovery_omega_n"]
+        ledger.set({"xi_4": z4, "omega_n4": w4, "varsigma": z4 * w4})
+        names.update(recovery_zeta="xi_4", recovery_omega_n="omega_n4")
+    if active:
+        ledger.set({"roll_trim": float(fit.evaluation()["linear"][0])})
+        speeds = spans.speed[prob.counts > 0]
+        if len(speeds) and np.max(speeds) <= SPEED_SPREAD * max(np.min(speeds), 1e-6):
+            ledger.notes.append("roll: the window holds one speed setting: the trim c is "
+                                "the roll offset there over u^2; its u^2 law is not tested")
+    else:
+        ledger.mark("roll_trim", False, "not requested")
+    if names or active:
+        ledger.add_uncertainty(fit, names, linear="roll_trim" if active else None)
+        if ledger.identified.get("varsigma") is True:
+            _varsigma_uncertainty(ledger)
+
+
+def _roll_identifiability(signal: Signal, spans: Spans, t1: float, active: bool,
+                          ledger: Ledger) -> dict[str, float]:
+    """The roll parameters the window cannot identify (no turn; no straight run after a
+    turn), fixed at the prior's, with the notes and marks that say so."""
+    counts = ChannelProblem("roll", signal, spans, t1, mode="roll",
+                            fixed={"zeta": 1, "omega_n": 1, "recovery_zeta": 1,
+                                   "recovery_omega_n": 1}).counts
+    has_turn = bool(np.any(spans.turning & (counts > 0)))
+    after_turn = np.r_[False, spans.turning[:-1]]
+    has_recovery = bool(np.any(~spans.turning & after_turn & (counts > 0)))
+    fixed: dict[str, float] = {}
+    if not (active and has_turn):
+        why = "not requested" if not active else "the window holds no turn"
+        fixed.update(zeta=ledger.prior["xi_3"], omega_n=ledger.prior["omega_n3"])
+        ledger.keep(("xi_3", "omega_n3"), why)
+        if active:
+            ledger.notes.append(f"roll: {why}: xi_3, omega_n3 kept from the prior")
+    if not (active and has_recovery):
+        why = "not requested" if not active else "the window holds no straight run after a turn"
+        fixed.update(recovery_zeta=ledger.prior["xi_4"],
+                     recovery_omega_n=ledger.prior["omega_n4"])
+        ledger.keep(("xi_4", "omega_n4", "varsigma"), why)
+        if active:
+            ledger.notes.append(f"roll: {why}: the recovery (varsigma, xi_4, omega_n4) is "
+                                "kept from the prior")
+    return fixed
+
+
+def _varsigma_uncertainty(ledger: Ledger) -> None:
+    """varsigma = xi_4 omega_n4: its error and spread from theirs (first order)."""
+    p = ledger.params
+    s4, w4 = ledger.stderr.get("xi_4", np.nan), ledger.stderr.get("omega_n4", np.nan)
+    ledger.stderr["varsigma"] = math.hypot(s4 * p["omega_n4"], w4 * p["xi_4"])
+    e4 = ledger.spread.get("xi_4", np.nan), ledger.spread.get("omega_n4", np.nan)
+    ledger.spread["varsigma"] = math.hypot(e4[0] * p["omega_n4"], e4[1] * p["xi_4"])

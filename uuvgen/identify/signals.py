@@ -1,0 +1,212 @@
+"""The trial's signals over an identification window: time checks, the window, the four
+channels' measured signals and the logged command switches.
+
+These are identify's own versions of helpers every stage needs (windowing, time
+validation, Euler rates, speed source, NaN bridging); they keep identify's behaviour and
+are kept together here so that they can be switched to ``uuvgen.data``'s methods in one
+place.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from uuvgen._estimator import ParameterError
+from uuvgen.errors import InputError
+from uuvgen.identify.objectives import Signal
+
+#: a window needs at least this many samples
+MIN_SAMPLES = 10
+#: the identification refuses a window whose regular grid at its median sample interval
+#: (what the segmenter resamples onto, and the step of the onset search) would hold more
+#: than this many samples, or more than ``MAX_GAP_FACTOR`` times the samples it has (the
+#: window is then mostly a time gap, or a time stamp is glitched)
+MAX_GRID_SAMPLES = 20_000_000
+MAX_GAP_FACTOR = 10.0
+
+
+def fill_gaps(t: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``x`` with non-finite samples bridged linearly in ``t`` (all-NaN -> zeros)."""
+    x = np.asarray(x, float)
+    ok = np.isfinite(x)
+    if ok.all():
+        return x
+    if not ok.any():
+        return np.zeros_like(x)
+    return np.interp(t, t[ok], x[ok])
+
+
+def usable(x) -> bool:
+    """At least half the samples of ``x`` are finite."""
+    return x is not None and np.mean(np.isfinite(np.asarray(x, float))) >= 0.5
+
+
+def check_times(t: np.ndarray, name: str = "trial") -> None:
+    """Sample times must be strictly increasing (and at least two)."""
+    if len(t) < 2 or np.any(np.diff(t) <= 0):
+        raise InputError(f"{name} sample times must be strictly increasing")
+
+
+def window_indices(t: np.ndarray, t_from: float | None, t_to: float | None,
+                   segments_window: tuple[float, float] | None = None) -> tuple[int, int]:
+    """Samples ``[i0, i1)`` of the window [t_from, t_to] (s; None: the trial's ends),
+    narrowed to ``segments_window`` when given."""
+    lo, hi = float(t[0]), float(t[-1])
+    tol = 1e-9 * max(1.0, abs(hi))
+    a, b = t_from, t_to
+    if segments_window is not None:
+        a = segments_window[0] if a is None else max(float(a), segments_window[0])
+        b = segments_window[1] if b is None else min(float(b), segments_window[1])
+    a = lo if a is None else float(a)
+    b = hi if b is None else float(b)
+    for name, v in (("t_from", a), ("t_to", b)):
+        if not math.isfinite(v):
+            raise ParameterError(name, f"expected a finite number of seconds (got {v})")
+        if v < lo - tol or v > hi + tol:
+            raise ParameterError(name, f"{v:g} s lies outside the trial ({lo:g}..{hi:g} s)")
+    if a >= b:
+        raise ParameterError(("t_from", "t_to"), f"window {a:g}..{b:g} s is empty"
+                             + (" (or does not overlap the segments' window)"
+                                if segments_window is not None else ""))
+    i0 = int(np.searchsorted(t, a - tol, side="left"))
+    i1 = int(np.searchsorted(t, b + tol, side="right"))
+    if i1 - i0 < MIN_SAMPLES:
+        raise InputError(f"window {a:g}..{b:g} s holds {i1 - i0} samples; identification "
+                         f"needs at least {MIN_SAMPLES}")
+    return i0, i1
+
+
+def check_grid(t: np.ndarray, name: str = "trial") -> float:
+    """The median sample interval of ``t`` (s), after checking that the window's span is a
+    grid identification can hold (``MAX_GRID_SAMPLES``)."""
+    dt = float(np.median(np.diff(t)))
+    span = float(t[-1] - t[0])
+    n = span / dt + 1.0 if dt > 0 else math.inf
+    if not (n <= MAX_GRID_SAMPLES and n <= MAX_GAP_FACTOR * len(t)):
+        gaps = np.diff(t)
+        k = int(np.argmax(gaps))
+        raise InputError(
+            f"{name}: the window {t[0]:g}..{t[-1]:g} s at its median sample interval "
+            f"{dt:g} s is a grid of {n:.3g} samples for {len(t)} logged (at most "
+            f"{MAX_GAP_FACTOR:g} times the samples and {MAX_GRID_SAMPLES:g}); its largest "
+            f"time step is {gaps[k]:g} s after t = {t[k]:g} s: a gap or a glitched "
+            "time stamp; choose a window without it")
+    return dt
+
+
+def channel_signals(trajectory, i0: int, i1: int) -> tuple[dict[str, Signal], list[str]]:
+    """The four channels' measured signals over samples ``[i0, i1)``, and notes."""
+    nav = trajectory.nav
+    t = np.asarray(nav.t, float)[i0:i1]
+    notes: list[str] = []
+    att = np.asarray(nav.att, float)[i0:i1]
+    phi, theta = fill_gaps(t, att[:, 0]), fill_gaps(t, att[:, 1])
+    psi = np.unwrap(fill_gaps(t, att[:, 2]))
+    vel_b = None if nav.vel_b is None else np.asarray(nav.vel_b, float)[i0:i1]
+    if vel_b is not None and usable(vel_b[:, 0]):
+        u = fill_gaps(t, vel_b[:, 0])
+    elif nav.vel_n is not None and usable(np.asarray(nav.vel_n, float)[i0:i1, 0]):
+        u = np.linalg.norm(np.column_stack([fill_gaps(t, c) for c in
+                                            np.asarray(nav.vel_n, float)[i0:i1].T]), axis=1)
+        notes.append("speed: the trial logs no body speed u; |vel_n| used")
+    else:
+        raise InputError("the trial has no usable speed (/nav/vel_b or /nav/vel_n)")
+    rates = None if nav.rate_b is None else np.asarray(nav.rate_b, float)[i0:i1]
+    phi_dot: np.ndarray | None
+    theta_dot: np.ndarray | None
+    if rates is not None and all(usable(rates[:, k]) for k in range(3)):
+        p, q, r = (fill_gaps(t, rates[:, k]) for k in range(3))
+        sp, cp = np.sin(phi), np.cos(phi)
+        psi_dot = (q * sp + r * cp) / np.cos(theta)     # Euler-rate relation (Eq. 13)
+        phi_dot = p + np.tan(theta) * (q * sp + r * cp)
+        theta_dot = q * cp - r * sp
+    else:
+        psi_dot = np.gradient(psi, t)
+        phi_dot = theta_dot = None
+        notes.append("the trial logs no body rates: the heading rate is the derivative of "
+                     "the heading, roll and pitch rates are estimated from the angles")
+    sig = {
+        "speed": Signal(t, u, None),
+        "yaw": Signal(t, psi_dot, None),
+        "roll": Signal(t, phi, phi_dot),
+        "pitch": Signal(t, theta, theta_dot),
+    }
+    return sig, notes
+
+
+@dataclass
+class Switch:
+    """One command switch: estimated time, the range it lies in, the value held after."""
+
+    t: float
+    lo: float
+    hi: float
+    value: float
+
+
+def command_switches(commands, name: str, nav_t: np.ndarray, t0: float, t1: float,
+                     *, tol: float, merge_s: float = 2.0) -> list[Switch] | None:
+    """Switches of ``commands.<name>`` inside (t0, t1], and the value held at t0 (as a
+    switch at t0). None when the trial does not log it.
+
+    A command table (one row per mission segment, as ``generate`` writes) gives exact
+    times. A per-sample history (an imported log) gives each switch between two samples:
+    the change at sample i is in (t[i-1], t[i]]; changes closer than ``merge_s`` (an
+    actuator settling) are one switch, holding the last value.
+    """
+    if commands is None:
+        return None
+    values = getattr(commands, name, None)
+    if values is None or not usable(values):
+        return None
+    tc = np.asarray(commands.t, float)
+    vals = fill_gaps(tc, np.asarray(values, float))
+    per_sample = len(tc) == len(nav_t) and np.allclose(tc, nav_t)
+    k0 = max(int(np.searchsorted(tc, t0 + 1e-9, side="right") - 1), 0)
+    out = [Switch(t0, t0, t0, float(vals[k0]))]
+    if not per_sample:
+        for k in range(k0 + 1, len(tc)):
+            if tc[k] > t1 - 1e-9:
+                break
+            if abs(vals[k] - out[-1].value) > tol:
+                out.append(Switch(float(tc[k]), float(tc[k]), float(tc[k]), float(vals[k])))
+        return out
+    return _settled_switches(tc, vals, out, t0, t1, tol, merge_s)
+
+
+def _settled_switches(tc: np.ndarray, vals: np.ndarray, out: list[Switch], t0: float,
+                      t1: float, tol: float, merge_s: float) -> list[Switch]:
+    """The switches of a per-sample command history (see ``command_switches``)."""
+    change = np.flatnonzero(np.abs(np.diff(vals)) > tol) + 1
+    last_t = -np.inf
+    for i in change:
+        if tc[i] <= t0 + 1e-9 or tc[i] > t1 + 1e-9:
+            continue
+        if tc[i] - last_t <= merge_s:
+            out[-1].value = float(vals[i])
+            continue
+        lo = float(tc[i - 1])
+        out.append(Switch(0.5 * (lo + float(tc[i])), lo, float(tc[i]), float(vals[i])))
+        last_t = tc[i]
+    # the value held after each switch: the median once the actuator has settled (from
+    # merge_s after the switch to the next one), zero below the tolerance
+    for j, s in enumerate(out):
+        if j == 0 and s.hi == s.lo:
+            a = s.t
+        else:
+            a = s.hi + merge_s
+        b = out[j + 1].lo if j + 1 < len(out) else t1
+        sel = (tc >= a - 1e-9) & (tc <= b + 1e-9)
+        if sel.any():
+            s.value = float(np.median(vals[sel]))
+        if abs(s.value) <= tol:
+            s.value = 0.0
+    # drop switches that merged back to the previous value
+    kept = [out[0]]
+    for s in out[1:]:
+        if abs(s.value - kept[-1].value) > tol:
+            kept.append(s)
+    return kept
