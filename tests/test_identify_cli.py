@@ -165,10 +165,10 @@ def test_bad_input_is_one_line_and_exit_2(trial_file, tmp_path):
 
     r = run(trial_file, "--from", 5000, "-o", tmp_path / "v.yaml")
     assert r.returncode == 2, r.stderr
-    assert r.stderr.startswith("uuvgen: error:") and "outside the trial" in r.stderr
+    assert r.stderr.startswith("uuvgen: error: --from: ") and "outside the trial" in r.stderr
     assert r.stderr.count("\n") == 1 and not (tmp_path / "v.yaml").exists()
     r = run(trial_file, "--optimizer", "sa", "-o", tmp_path / "v.yaml")
-    assert r.returncode == 2 and "--optimizer" in r.stderr
+    assert r.returncode == 2 and "--optimizer: expected diga or de" in r.stderr
     r = run(tmp_path / "missing.h5")
     assert r.returncode == 3 and "no such file" in r.stderr
 

@@ -129,3 +129,50 @@ def test_as_keys_inverts():
     assert keys["xi_1"] == p.surge_zeta and keys["varsigma"] == p.recovery_decay
     assert math.isnan(keys["yaw_gain_reference_speed"])
     assert LaavParams.from_keys(keys) == p
+
+
+def _mission(segments):
+    from uuvgen.config.mission import Mission
+
+    return validate(Mission, {
+        "schema_version": 1, "name": "m", "rate": "1 Hz", "seed": 0,
+        "start": {"lat": "30 deg", "lon": "120 deg", "depth": "10 m", "heading": "0 deg",
+                  "speed": "2 m/s"},
+        "segments": segments}, "m")
+
+
+def test_a_fin_command_beyond_the_vehicles_limit_saturates_and_a_target_beyond_it_is_refused():
+    from uuvgen.errors import ConfigError
+    from uuvgen.model.laav import command_table
+
+    doc = table2().to_vehicle_doc()
+    free = validate(Vehicle, doc, "v")
+    doc["yaw"]["rudder_limit"] = "20 deg"
+    doc["pitch"]["stern_limit"] = "5 deg"
+    limited = validate(Vehicle, doc, "v")
+    m = _mission([{"duration": "10 s", "rudder": "30 deg"}, {"duration": "10 s", "stern": "-8 deg"},
+                  {"duration": "10 s", "rudder": "-10 deg", "stern": "4 deg"}])
+    a = command_table(m, free, 9.8)
+    b = command_table(m, limited, 9.8)
+    np.testing.assert_array_equal(a.rudder, np.radians([30.0, 0.0, -10.0]))
+    np.testing.assert_allclose(b.rudder, np.radians([20.0, 0.0, -10.0]), rtol=1e-15)
+    np.testing.assert_allclose(b.stern, np.radians([0.0, -5.0, 4.0]), rtol=1e-15)
+    np.testing.assert_allclose(b.yaw_rate, limited.yaw.gain * b.rudder, rtol=1e-15)
+    np.testing.assert_allclose(b.pitch, limited.pitch.gain * b.stern, rtol=1e-15)
+    # within the limit nothing changes
+    np.testing.assert_array_equal(a.yaw_rate[2:], b.yaw_rate[2:])
+    # a yaw-rate target the saturated rudder cannot hold: 25 deg of rudder needed
+    need = limited.yaw.gain * math.radians(25.0)
+    with pytest.raises(ConfigError, match=r"segments\[0\]\.yaw_rate: needs a fin angle of 25"):
+        command_table(_mission([{"duration": "10 s", "yaw_rate": f"{math.degrees(need)} deg/s"}]),
+                      limited, 9.8)
+
+
+def test_a_limit_outside_0_to_90_deg_is_refused():
+    from uuvgen.errors import ConfigError
+
+    doc = table2().to_vehicle_doc()
+    for bad in ("0 deg", "120 deg", "-5 deg"):
+        doc["yaw"]["rudder_limit"] = bad
+        with pytest.raises(ConfigError, match="rudder_limit must be in"):
+            validate(Vehicle, doc, "v")

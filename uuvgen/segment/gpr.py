@@ -40,6 +40,8 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 from scipy.special import ndtri
 
+from uuvgen._estimator import ParamsMixin
+
 SPEED_LABELS = ("constant", "accelerating", "decelerating")
 _CHUNK_WINDOWS = 8192
 
@@ -139,7 +141,7 @@ def smooth_derivative(y: np.ndarray, dt: float, smooth_s: float) -> np.ndarray:
     return savgol_filter(y, n, 2, deriv=1, delta=dt, mode="interp")
 
 
-class SpeedChangePoints:
+class SpeedChangePoints(ParamsMixin):
     """GPR change points of a speed series and their constant/accelerating/decelerating segments.
 
     Parameters (keyword-only; defaults are the paper's where it gives one)
@@ -195,12 +197,6 @@ class SpeedChangePoints:
         self.norm_floor = norm_floor
         self.split_settling = split_settling
         self.min_transient_s = min_transient_s
-
-    def get_params(self) -> dict:
-        return {k: getattr(self, k) for k in (
-            "window_s", "predict_s", "length_scale_s", "signal_var", "noise_std", "confidence",
-            "outside_fraction", "min_segment_s", "kappa", "accel_smooth_s", "norm_floor",
-            "split_settling", "min_transient_s")}
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first parameter out of range."""

@@ -59,6 +59,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from uuvgen._estimator import ParamsMixin
+
 HORIZONTAL_LABELS = ("straight", "turn_port", "turn_starboard")
 VERTICAL_LABELS = ("level", "dive", "climb")
 
@@ -176,7 +178,7 @@ def _label(value: float, threshold: float, labels: tuple[str, str, str]) -> str:
     return labels[0]
 
 
-class PlaneSegmenter:
+class PlaneSegmenter(ParamsMixin):
     """Segments of one plane from its feature (heading rate or pitch), by OPTICS.
 
     Parameters (keyword-only)
@@ -242,11 +244,6 @@ class PlaneSegmenter:
         self.kappa = kappa
         self.level_step = level_step
         self.overshoot = overshoot
-
-    def get_params(self) -> dict:
-        return {k: getattr(self, k) for k in (
-            "threshold", "labels", "window_s", "turning_tol", "min_samples", "eps",
-            "min_segment_s", "refine", "max_turning_points", "transient_s", "kappa", "level_step", "overshoot")}
 
     def validate(self) -> None:
         for name in ("threshold", "window_s", "eps", "min_segment_s", "transient_s",

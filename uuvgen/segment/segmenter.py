@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from uuvgen._estimator import ParamsMixin
 from uuvgen.errors import InputError, UsageError
 from uuvgen.segment.gpr import SpeedChangePoints
 from uuvgen.segment.optics import (
@@ -61,7 +62,7 @@ def _fill(t: np.ndarray, x: np.ndarray) -> np.ndarray:
     return np.interp(t, t[ok], x[ok])
 
 
-class TrialSegmenter:
+class TrialSegmenter(ParamsMixin):
     """Cut a trial window into speed, horizontal and vertical motion segments.
 
     Parameters (keyword-only)
@@ -111,8 +112,9 @@ class TrialSegmenter:
         self.vertical = vertical
         self.trial_name = trial_name
 
-    def get_params(self) -> dict[str, Any]:
-        """All parameters, the sub-estimators' included, as plain values."""
+    def resolved_params(self) -> dict[str, Any]:
+        """The parameters as the fit uses them, the sub-estimators' defaults filled in, as
+        plain values (the ``SegmentSet``'s record; ``get_params`` gives them as set)."""
         sp = self.speed or SpeedChangePoints()
         hz = self.horizontal or default_horizontal()
         vt = self.vertical or default_vertical()
@@ -242,7 +244,7 @@ class TrialSegmenter:
         self.change_points_ = np.asarray(
             [t_all[to_trial[c]] for c in cps if to_trial[c] < i1], dtype=float)
         rate_hz = 1.0 / dt
-        params = self.get_params()
+        params = self.resolved_params()
         params["speed_source_used"] = self._speed_used
         params["yaw_source_used"] = "rate" if rate_g is not None else "heading"
         params["resampled"] = self.resampled_
