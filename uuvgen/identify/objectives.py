@@ -442,11 +442,24 @@ class ChannelProblem:
         n_s = (b - c).astype(float)
         sy = self._cy[b] - self._cy[c]
         syy = self._cyy[b] - self._cyy[c]
+        targets = self._span_targets(v, hd, hh, sy, n_s)
+        r = d - targets[:, uo] * h if ml else d
+        rss = np.sum(r * r, axis=1) + np.sum(syy[None, :] - 2.0 * targets * sy[None, :]
+                                             + targets * targets * n_s[None, :], axis=1)
+        return np.sqrt(np.maximum(rss, 0.0) / m)
+
+    def _span_targets(self, v: dict[str, np.ndarray], hd: np.ndarray, hh: np.ndarray,
+                      sy: np.ndarray, n_s: np.ndarray) -> np.ndarray:
+        """(P, K) span targets of ``rmse`` from the per-span sums of the live samples
+        (``hd`` = sum h d, ``hh`` = sum h^2) and of the settled ones (``sy`` = sum y,
+        ``n_s`` their count; there h = 1, d = y): the least squares of ``evaluate``."""
+        p = hd.shape[0]
+        k = len(self.counts)
         if self.mode == "free":
             lam = FREE_TARGET_RIDGE
-            targets = (hd + sy[None, :] + lam * self.ymean[None, :]) / (hh + n_s[None, :] + lam)
+            return (hd + sy[None, :] + lam * self.ymean[None, :]) / (hh + n_s[None, :] + lam)
         elif self.mode == "fixed":
-            targets = np.tile(np.asarray(self.spans.command, float), (p, 1))
+            return np.tile(np.asarray(self.spans.command, float), (p, 1))
         elif self.mode == "gain":
             sc = self.gain_scale(v["gain_speed_exponent"])
             if sc.shape[0] != p:
@@ -454,7 +467,7 @@ class ChannelProblem:
             num = np.sum(sc * (hd + sy[None, :]), axis=1)
             den = np.sum(sc * sc * (hh + n_s[None, :]), axis=1)
             gain = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
-            targets = gain[:, None] * sc
+            return gain[:, None] * sc
         elif self.mode == "roll":
             uu = np.asarray(self.spans.speed, float)
             a_k = np.arctan(np.asarray(self.spans.yaw_rate, float) * uu / self.gravity)
@@ -465,13 +478,9 @@ class ChannelProblem:
                 trim = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
             else:
                 trim = np.full(p, float(self.trim))
-            targets = a_k[None, :] + trim[:, None] * b_k[None, :]
+            return a_k[None, :] + trim[:, None] * b_k[None, :]
         else:
             raise ValueError(f"unknown mode {self.mode!r}")
-        r = d - targets[:, uo] * h if ml else d
-        rss = np.sum(r * r, axis=1) + np.sum(syy[None, :] - 2.0 * targets * sy[None, :]
-                                             + targets * targets * n_s[None, :], axis=1)
-        return np.sqrt(np.maximum(rss, 0.0) / m)
 
     def _count_below(self, tau_cut: np.ndarray) -> np.ndarray:
         """Per unit, the number of samples with tau < tau_cut[k]."""
