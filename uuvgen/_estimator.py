@@ -12,7 +12,7 @@ flag (``t_from`` -> ``--from``), so the library never speaks of flags.
 from __future__ import annotations
 
 import inspect
-from typing import Any
+from typing import Any, Self
 
 from uuvgen.errors import UsageError
 
@@ -30,7 +30,7 @@ class ParamsMixin:
         """parameter -> value, as given to (or defaulted by) ``__init__``."""
         return {name: getattr(self, name) for name in self._param_names()}
 
-    def set_params(self, **params: Any):
+    def set_params(self, **params: Any) -> Self:
         """Set parameters by name; returns self. Unknown names are a ``ParameterError``."""
         names = set(self._param_names())
         for name, value in params.items():

@@ -197,7 +197,7 @@ class TrialSegmenter(ParamsMixin):
         theta = pitch_feature(dt, att_g, smooth_s=self.smooth_s)
 
         try:
-            for done, (stage, est, feature) in enumerate(
+            for done, (stage, est, feature) in enumerate(  # type: ignore[assignment]  # join of the estimators is their ParamsMixin base
                     (("speed change points (GPR)", sp, speed),
                      ("horizontal plane (OPTICS)", hz, psi_dot),
                      ("vertical plane (OPTICS)", vt, theta)), start=1):
