@@ -166,7 +166,7 @@ class LaavIdentifier(ParamsMixin):
         self.segmenter = segmenter
 
     # -----------------------------------------------------------------------------
-    def _search(self, dt: float, progress: Progress | None) -> Search:
+    def _search(self, progress: Progress | None) -> Search:
         """The validated search settings (``ParameterError`` names a bad parameter)."""
         if self.use_commands not in ("auto", True, False):
             raise ParameterError("use_commands", f"expected 'auto', True or False "
@@ -185,7 +185,7 @@ class LaavIdentifier(ParamsMixin):
         # DIGA's Table 1 settings are this estimator's parameters whichever optimiser runs
         Diga(**settings).validate()
         return Search(optimizer=make_optimizer(self.optimizer, **settings), polish=self.polish,
-                      refine_passes=self.refine_passes, dt=dt, progress=progress)
+                      refine_passes=self.refine_passes, progress=progress)
 
     # -----------------------------------------------------------------------------
     def fit(self, trajectory, segments=None, *, trial_name: str = "trial",
@@ -200,7 +200,7 @@ class LaavIdentifier(ParamsMixin):
         vehicle file's provenance; ``progress(channel, generation, generations)``: called
         every generation.
         """
-        self._search(1.0, progress)          # parameters first, before any work
+        search = self._search(progress)      # parameters first, before any work
         prior = prior_vehicle(self.prior)
         t_all = np.asarray(trajectory.nav.t, float)
         check_times(t_all)
@@ -214,7 +214,7 @@ class LaavIdentifier(ParamsMixin):
         prior_params = LaavParams.from_vehicle(prior)
         cmds = self._commands(trajectory.commands, t_all, t0, t1, dt, prior_params, notes)
         ledger = Ledger(prior=prior_params.as_keys(), notes=notes)
-        search = self._search(dt, progress)
+        search = replace(search, dt=dt)
         steps = [c for c in CHANNELS if c in self.channels]
         # speed first: the others need its settings; the roll needs the yaw's
         speed = fit_speed(signals["speed"], segments, cmds["speed"], t0, t1, "speed" in steps,
