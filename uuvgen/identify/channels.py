@@ -78,12 +78,26 @@ class Ledger:
         self.spread.update(spread)
 
 
+@dataclass(frozen=True)
+class Run:
+    """What every channel's fit shares: the window [``t0``, ``t1``] (s), how far a segment
+    boundary's onset may move (``onset_range_s``), the ``search`` settings and the
+    ``ledger`` the outcomes go to."""
+
+    t0: float
+    t1: float
+    onset_range_s: float
+    search: Search
+    ledger: Ledger
+
+
 # ---------------------------------------------------------------------------------------
-def fit_speed(signal: Signal, segments, switches, t0: float, t1: float, active: bool,
-              onset_range_s: float, search: Search, ledger: Ledger) -> SpeedSettings:
+def fit_speed(run: Run, signal: Signal, speed_segments, switches, active: bool
+              ) -> SpeedSettings:
     """The surge (xi_1, omega_n1) over the speed spans; returns the speed settings the
     other channels' targets take."""
-    spans, mode = speed_spans(switches, segments.speed, t0, t1, onset_range_s)
+    t1, ledger = run.t1, run.ledger
+    spans, mode = speed_spans(switches, speed_segments, run.t0, t1, run.onset_range_s)
     identifiable = active and len(spans) >= 2
     fixed: dict[str, float] = {}
     if not identifiable:
@@ -98,7 +112,7 @@ def fit_speed(signal: Signal, segments, switches, t0: float, t1: float, active: 
     def build(u: Spans) -> ChannelProblem:
         return ChannelProblem("speed", signal, u, t1, mode=mode, fixed=fixed)
 
-    fit = fit_channel("speed", build, spans, search)
+    fit = fit_channel("speed", build, spans, run.search)
     ledger.solved(fit)
     if identifiable:
         v = fit.values()
@@ -140,14 +154,14 @@ class PlaneFit:
     turning: np.ndarray
 
 
-def fit_plane(channel: str, signal: Signal, segs, switches, speed: SpeedSettings, t0: float,
-              t1: float, active: bool, onset_range_s: float, search: Search,
-              ledger: Ledger) -> PlaneFit:
+def fit_plane(run: Run, channel: str, signal: Signal, segs, switches, speed: SpeedSettings,
+              active: bool) -> PlaneFit:
     """Yaw (rudder; K_dwz, xi_2, omega_n2, n) or pitch (stern plane; K_ds, xi_5, omega_n5,
     n) over the channel's spans."""
+    t0, t1, ledger = run.t0, run.t1, run.ledger
     k = _PLANES[channel]
     seg_starts, seg_labels = segment_starts(segs, t0, t1)
-    spans, mode = plane_spans(switches, seg_starts, speed, t0, t1, onset_range_s)
+    spans, mode = plane_spans(switches, seg_starts, speed, t0, t1, run.onset_range_s)
     if mode == "gain":
         has_move = bool(np.any(commanded(spans)))
     else:
@@ -171,7 +185,7 @@ def fit_plane(channel: str, signal: Signal, segs, switches, speed: SpeedSettings
         uu.speed = speed.at(uu.start)
         return ChannelProblem(channel, signal, uu, t1, mode=mode, fixed=fixed, u_ref=u_ref)
 
-    fit = fit_channel(channel, build, spans, search)
+    fit = fit_channel(channel, build, spans, run.search)
     ledger.solved(fit)
     ev = fit.evaluation()
     v = fit.values()
@@ -228,10 +242,11 @@ def _gain_law(channel: str, k: _Plane, spans: Spans, mode: str, identifiable: bo
 
 
 # ---------------------------------------------------------------------------------------
-def fit_roll(signal: Signal, yaw: PlaneFit, speed: SpeedSettings, t1: float, active: bool,
-             gravity: float, search: Search, ledger: Ledger) -> None:
+def fit_roll(run: Run, signal: Signal, yaw: PlaneFit, speed: SpeedSettings, active: bool,
+             gravity: float) -> None:
     """Roll: turning (xi_3, omega_n3) and recovery (xi_4, omega_n4, varsigma) dynamics and
     the trim c, over the yaw's spans."""
+    t1, ledger = run.t1, run.ledger
     spans = roll_spans(yaw.spans, yaw.targets, yaw.turning, speed)
     fixed = _roll_identifiability(signal, spans, t1, active, ledger)
     trim = None if active else ledger.prior["roll_trim"]
@@ -240,7 +255,7 @@ def fit_roll(signal: Signal, yaw: PlaneFit, speed: SpeedSettings, t1: float, act
         return ChannelProblem("roll", signal, u, t1, mode="roll", fixed=fixed,
                               gravity=gravity, trim=trim)
 
-    fit = fit_channel("roll", build, spans, search)
+    fit = fit_channel("roll", build, spans, run.search)
     ledger.solved(fit)
     prob = fit.problem
     v = fit.values()

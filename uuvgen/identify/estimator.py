@@ -55,7 +55,7 @@ import numpy as np
 
 from uuvgen._estimator import ParameterError, ParamsMixin
 from uuvgen.errors import InputError
-from uuvgen.identify.channels import Ledger, fit_plane, fit_roll, fit_speed
+from uuvgen.identify.channels import Ledger, Run, fit_plane, fit_roll, fit_speed
 from uuvgen.identify.diga import Diga, make_optimizer
 from uuvgen.identify.fit import Progress, Search
 from uuvgen.identify.report import vehicle_document
@@ -216,14 +216,14 @@ class LaavIdentifier(ParamsMixin):
         ledger = Ledger(prior=prior_params.as_keys(), notes=notes)
         search = replace(search, dt=dt)
         steps = [c for c in CHANNELS if c in self.channels]
+        run = Run(t0, t1, self.onset_range_s, search, ledger)
         # speed first: the others need its settings; the roll needs the yaw's
-        speed = fit_speed(signals["speed"], segments, cmds["speed"], t0, t1, "speed" in steps,
-                          self.onset_range_s, search, ledger)
-        yaw = fit_plane("yaw", signals["yaw"], segments.horizontal, cmds["rudder"], speed,
-                        t0, t1, "yaw" in steps, self.onset_range_s, search, ledger)
-        fit_plane("pitch", signals["pitch"], segments.vertical, cmds["stern"], speed, t0, t1,
-                  "pitch" in steps, self.onset_range_s, search, ledger)
-        fit_roll(signals["roll"], yaw, speed, t1, "roll" in steps, self.gravity, search, ledger)
+        speed = fit_speed(run, signals["speed"], segments.speed, cmds["speed"], "speed" in steps)
+        yaw = fit_plane(run, "yaw", signals["yaw"], segments.horizontal, cmds["rudder"], speed,
+                        "yaw" in steps)
+        fit_plane(run, "pitch", signals["pitch"], segments.vertical, cmds["stern"], speed,
+                  "pitch" in steps)
+        fit_roll(run, signals["roll"], yaw, speed, "roll" in steps, self.gravity)
 
         self.prior_, self.window_, self.segments_ = prior, (t0, t1), segments
         self.signals_, self.dt_ = signals, dt
