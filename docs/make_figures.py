@@ -6,14 +6,17 @@ Runs the commands a user would, in a scratch directory, and keeps only the image
 
 - ``table3``: ``uuvgen generate missions/table3.yaml --rate 10Hz``, then Figures 8, 9, 10;
 - ``dive-climb`` (MEMS IMU, 200 Hz): the Allan deviation of its IMU errors against the spec;
-- REMUS 100 trial G (``shared/data``): ``import``, ``segment --plan`` (Figures 4-5), the plan
-  retraced by ``generate`` with the LAAV model and the PSINS-style baseline, ``evaluate``,
-  and Figure 11 with the Table 4 bands;
-- Figure 7 when ``uuvgen plot`` supports identification artefacts (``uuvgen identify``).
+- REMUS 100 trial G (the example trial logs: ``$UUVGEN_DATA``, else ``../shared/data`` beside
+  the checkout, as the tests find them): ``import``, ``segment --plan`` (Figures 4-5),
+  ``identify`` on the first 2000 s (Figure 7), then the paper's protocol with the
+  lag-compensated plan: the rest of the trial re-created by ``generate`` with the identified
+  vehicle, by the LAAV model and by the PSINS-style baseline, scored by ``evaluate``
+  (Figure 11 with the Table 4 bands). Without the logs these figures are skipped, saying so.
 """
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -24,9 +27,10 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _data_dir() -> Path | None:
-    for cand in (ROOT.parent / "shared" / "data", Path("/work/shared/data")):
-        if (cand / "remus100_trialG_1hz.csv").is_file():
-            return cand
+    """The example trial logs: $UUVGEN_DATA, else ../shared/data beside the checkout."""
+    for cand in (os.environ.get("UUVGEN_DATA"), ROOT.parent / "shared" / "data"):
+        if cand and (Path(cand) / "remus100_trialG_1hz.csv").is_file():
+            return Path(cand)
     return None
 
 
@@ -58,7 +62,7 @@ def main(out: Path) -> None:
         made.append("allan-dive-climb.png")
         data = _data_dir()
         if data is None:
-            print("shared trial logs not found: Figures 4, 5, 7, 11 skipped")
+            print("example trial logs not found (set UUVGEN_DATA): Figures 4, 5, 7, 11 skipped")
         else:
             uuvgen("import", data / "remus100_trialG_1hz.csv", "--stern-sign", "-1",
                    "-o", "trial.h5", "-q", cwd=work)
@@ -66,7 +70,7 @@ def main(out: Path) -> None:
             uuvgen("plot", "segments.h5", "-o", out / "fig04-05-segments.png", "--force", "-q",
                    cwd=work)
             made.append("fig04-05-segments.png")
-            # The paper's protocol (README, identify): identify on [0, 2000] s, re-create the
+            # The paper's protocol (docs/guide/walkthrough.md): identify on [0, 2000] s, re-create the
             # rest with the identified vehicle and with the PSINS-style baseline, score both.
             uuvgen("identify", "trial.h5", "--to", "2000", "-o", "vehicle.yaml", "--report",
                    "identify.h5", "-q", cwd=work)
