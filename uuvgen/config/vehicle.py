@@ -70,7 +70,7 @@ class Pitch(_SpeedScaledGain):
 
 
 class RollRecovery(Model):
-    """Roll after a turn (Eq. 27), read as a second-order free response (README, "Roll recovery").
+    """Roll after a turn (Eq. 27), read as a second-order free response (docs/model/paper.md, "Roll recovery").
 
     The recovery obeys phi'' + 2 xi4 wn4 phi' + wn4^2 (phi - phi_trim) = 0 from the roll state
     at the end of the turn. Its envelope decays as exp(-decay t) with decay = xi4 * wn4 (the

@@ -54,7 +54,7 @@ class EvaluationResult:
                 for k in self.parameters}
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON summary (README layout): display units, hit rates as shares."""
+        """The JSON summary (the layout in docs/guide/evaluate.md, "Output"): display units, hit rates as shares."""
 
         def metric(key: str, s: Score) -> dict[str, Any]:
             p = PARAMETERS[key]
