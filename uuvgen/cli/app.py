@@ -42,10 +42,12 @@ def _register() -> None:
 
 
 def _click_exceptions():
-    try:  # typer < 0.23 depends on click; later releases vendor it
-        from click import exceptions
-    except ImportError:  # pragma: no cover - depends on the typer release
+    # typer >= 0.23 vendors click as typer._click and raises its exceptions even when click
+    # itself is installed too (mkdocs, in the docs extra, brings it): ask typer's copy first.
+    try:
         from typer._click import exceptions
+    except ImportError:  # pragma: no cover - typer < 0.23 depends on click
+        from click import exceptions
     return exceptions
 
 
