@@ -25,6 +25,8 @@ def register(app: typer.Typer) -> None:
           uuvgen check table3.h5
 
           uuvgen check table3.h5 --measured --json
+
+        Guide: docs/guide/check.md (the manual's "check" page; make docs builds it).
         """
         from uuvgen.check import check
         from uuvgen.io.artefact import read_trajectory

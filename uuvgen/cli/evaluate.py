@@ -22,6 +22,8 @@ Examples:
   uuvgen evaluate run.h5 --reference trial.h5 --thresholds thresholds.yaml --json -o eval.h5
 
   uuvgen evaluate run.h5 --reference trial.h5 --fail-below 0.88      # exit 4 below 88 %
+
+Guide: docs/guide/evaluate.md (the manual's "evaluate" page; make docs builds it).
 """
 
 FAIL_BELOW_EXIT = 4

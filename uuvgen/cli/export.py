@@ -34,7 +34,9 @@ Formats (local frames have their origin at the first exported sample):
 
   rosbag: a directory; map/base_link (ENU/FLU), or with --frame ned map_ned/base_link_frd
 
---from/--to are seconds on the artefact's time axis (a number, or with units: "2 min"). See the README, "export".
+--from/--to are seconds on the artefact's time axis (a number, or with units: "2 min").
+
+Guide: docs/guide/export.md (the manual's "export" page; make docs builds it).
 """
 
 

@@ -19,6 +19,8 @@ Examples:
   uuvgen generate plan.yaml --vehicle vehicle.yaml --imu none --rate 10Hz
 
   uuvgen generate missions/table3.yaml --model psins -o psins.h5
+
+Guide: docs/guide/generate.md (the manual's "generate" page; make docs builds it).
 """
 
 

@@ -32,7 +32,9 @@ Examples:
 
 Without logged rudder / stern-plane commands the gains are kept from --prior (default:
 the paper's Table 2 vehicle) and the dynamics are fitted against each segment's steady
-target; the output and the file say so. See the README, "identify".
+target; the output and the file say so.
+
+Guide: docs/guide/identify.md (the manual's "identify" page; make docs builds it).
 """
 
 

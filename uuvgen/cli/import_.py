@@ -19,6 +19,8 @@ Examples:
   uuvgen import glider.csv --drop-invalid --map vn_mps=vn_lmc_mps --map ve_mps=ve_lmc_mps
 
   uuvgen import sentinel.csv --range pitch_deg=-45:45 --drop-invalid --json
+
+Guide: docs/guide/import.md (the manual's "import" page; make docs builds it).
 """
 
 

@@ -17,6 +17,8 @@ Examples:
   uuvgen info eval.h5 --json
 
   uuvgen info run.h5 --json --full | jq -r .inputs.mission_yaml.text
+
+Guide: docs/guide/info.md (the manual's "info" page; make docs builds it).
 """
 
 

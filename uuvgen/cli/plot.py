@@ -31,6 +31,8 @@ Kinds:
   segments: segments (fig4, fig5); identification: identification (fig7)
 
 The image format follows the suffix of -o (png, pdf, svg, ...).
+
+Guide: docs/guide/plot.md (the manual's "plot" page; make docs builds it).
 """
 
 

@@ -16,6 +16,8 @@ def register(app: typer.Typer) -> None:
         """Print the JSON Schema of a mission, vehicle or IMU file.
 
         Example: uuvgen schema mission > mission.schema.json
+
+        Guide: docs/guide/schema.md (the manual's "schema" page; make docs builds it).
         """
         from uuvgen.errors import UsageError
 

@@ -26,7 +26,9 @@ Examples:
 
 Quantities may carry units ("0.05 deg/s", "2 min"); a bare number is in the unit named
 in the option's help. Defaults are the paper's values where it gives one (92 % interval,
-50 % outside, kappa = 0.5); see the README, "segment", for the others.
+50 % outside, kappa = 0.5); the guide gives the others.
+
+Guide: docs/guide/segment.md (the manual's "segment" page; make docs builds it).
 """
 
 
@@ -50,7 +52,7 @@ def register(app: typer.Typer) -> None:
         vehicle: Path | None = typer.Option(
             None, "--vehicle", help="With --plan: re-estimate the plan's yaw-rate and pitch "
             "targets so this vehicle's own response reproduces the trial (lag compensation; "
-            "see README, identify)."),
+            "see docs/guide/identify.md)."),
         plot: Path | None = typer.Option(None, "--plot", help="Draw Figures 4 and 5 "
                                          "(speed with change points; projections coloured "
                                          "by segment) to this image."),
