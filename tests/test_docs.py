@@ -65,3 +65,14 @@ def test_nothing_points_users_at_the_shared_folder():
     for path in [ROOT / "README.md", *(ROOT / "docs").rglob("*.md"), *(ROOT / "uuvgen").rglob("*.py")]:
         text = path.read_text()
         assert "../shared" not in text and "shared/DESIGN" not in text, path
+
+
+@pytest.mark.parametrize("cmd", COMMANDS)
+def test_help_points_at_the_commands_guide_page(cmd):
+    r = subprocess.run([sys.executable, "-m", "uuvgen", cmd, "--help"], cwd=ROOT,
+                       capture_output=True, text=True, env={**os.environ, "COLUMNS": "200"})
+    assert r.returncode == 0, r.stderr
+    link = re.search(r"Guide: (docs/guide/(\w+)\.md)", r.stdout)
+    assert link and link.group(2) == cmd, r.stdout
+    assert (ROOT / link.group(1)).is_file()
+    assert "README" not in r.stdout
