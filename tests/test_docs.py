@@ -76,3 +76,12 @@ def test_help_points_at_the_commands_guide_page(cmd):
     assert link and link.group(2) == cmd, r.stdout
     assert (ROOT / link.group(1)).is_file()
     assert "README" not in r.stdout
+
+
+def test_readme_links_resolve():
+    # the README is outside the built site, so mkdocs does not check its links
+    links = re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", (ROOT / "README.md").read_text())
+    local = [link for link in links if "://" not in link]
+    assert local, "the README links to the manual"
+    missing = [link for link in local if not (ROOT / link).exists()]
+    assert not missing, missing
