@@ -14,6 +14,7 @@ from uuvgen.config.mission import Mission
 from uuvgen.config.vehicle import Vehicle
 from uuvgen.model.channel import Dynamics, PiecewiseChannel, State, free_response
 from uuvgen.model.laav import LaavMotion, command_table
+from uuvgen.nav.earth import G_PAPER
 
 V = Vehicle.model_validate(TABLE2)
 T = np.linspace(0.0, 400.0, 4001)
@@ -39,7 +40,7 @@ def mission(segments, speed="0 m/s", pitch="0 deg"):
 
 
 def motion(m, vehicle=V):
-    return LaavMotion(command_table(m, vehicle, 9.8), vehicle, m.start)
+    return LaavMotion(command_table(m, vehicle, G_PAPER), vehicle, m.start)
 
 
 def test_surge_step_from_rest_is_eq7():
@@ -60,7 +61,7 @@ def test_yaw_rate_roll_pitch_steps_are_eq21_eq24_eq32():
     k_r = V.yaw.gain * math.radians(10)
     r = underdamped_step(T, k_r, V.yaw.zeta, V.yaw.omega_n)               # Eq. 21
     assert rel(s.dheading, r) < 1e-9
-    phi_max = math.atan(k_r * u / 9.8)                                    # Eq. 26
+    phi_max = math.atan(k_r * u / G_PAPER)                                    # Eq. 26
     phi = underdamped_step(T, phi_max, V.roll.zeta, V.roll.omega_n)       # Eq. 24
     assert rel(s.roll, phi) < 1e-9
     theta0 = math.radians(0.5)
@@ -135,7 +136,7 @@ def test_speed_scaled_gain_and_roll_trim():
         "roll": {**TABLE2["roll"], "trim": "0.16 deg/(m/s)^2"}})
     m = mission([{"duration": "2000 s", "speed": "3 m/s", "rudder": "10 deg", "stern": "4 deg"},
                  {"duration": "4000 s", "rudder": "0 deg"}], speed="3 m/s")
-    ct = command_table(m, veh, 9.8)
+    ct = command_table(m, veh, G_PAPER)
     assert ct.yaw_rate[0] == pytest.approx(veh.yaw.gain * 1.5 * math.radians(10), rel=1e-12)
     assert ct.pitch[0] == pytest.approx(veh.pitch.gain * 2.25 * math.radians(4), rel=1e-12)
     s = motion(m, veh).evaluate(np.array([1999.0, 5999.0]))

@@ -32,7 +32,7 @@ def test_vehicle_at_rest_reads_earth_rate_and_minus_g(make_mission):
                               -w * math.cos(lat) * math.sin(heading), -w * math.sin(lat)])
     np.testing.assert_allclose(traj.imu.gyro_true, np.broadcast_to(expected_gyro, (600, 3)),
                                rtol=0, atol=1e-19)
-    np.testing.assert_allclose(traj.imu.accel_true, np.broadcast_to([0, 0, -9.8], (600, 3)),
+    np.testing.assert_allclose(traj.imu.accel_true, np.broadcast_to([0, 0, -earth.G_PAPER], (600, 3)),
                                rtol=0, atol=1e-15)
     assert np.all(traj.nav.lat == traj.nav.lat[0]) and np.all(traj.nav.depth == 10.0)
 

@@ -29,9 +29,9 @@ from uuvgen.nav.errors import (
     gauss_markov_sigma,
     misalignment_matrix,
 )
+from uuvgen.units import DEG
 
 IMU_DIR = Path(__file__).resolve().parents[1] / "vehicles" / "imu"
-DEG = math.pi / 180.0
 HOUR = 3600.0
 G0 = 9.80665  # standard gravity, m/s^2 (the "g" of ug and mg)
 

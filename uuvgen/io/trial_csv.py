@@ -510,7 +510,7 @@ def _sampling(t: np.ndarray) -> dict[str, Any]:
 
 def _build(values, t, depth, stern_sign, rep: ImportReport, used) -> Trajectory:
     from uuvgen.nav.earth import radii
-    from uuvgen.nav.kinematics import dcm_nb
+    from uuvgen.nav.rotation import apply, apply_t, dcm_nb
 
     n = len(t)
     lat = values["lat"]
@@ -524,7 +524,7 @@ def _build(values, t, depth, stern_sign, rep: ImportReport, used) -> Trajectory:
     heading = np.mod(values["heading"], 2 * np.pi)
     heading[heading >= 2 * np.pi] = 0.0
     att = np.column_stack([roll, pitch, heading])
-    c = dcm_nb(roll, pitch, heading)
+    c = dcm_nb(att)
 
     def col(key):
         return used[key][2]
@@ -555,7 +555,7 @@ def _build(values, t, depth, stern_sign, rep: ImportReport, used) -> Trajectory:
                                if depth is None else "vel_n down = 0 m/s (assumed depth)")
         vel_n = np.column_stack([values["vn"], values["ve"], vd])
     if vel_n is None and vel_b is not None:
-        vel_n = np.column_stack([sum(c[i][j] * vel_b[:, j] for j in range(3)) for i in range(3)])
+        vel_n = apply(c, vel_b)
         rep.derived.append("vel_n from the body velocity and the attitude (C_b^n vel_b)")
     if vel_n is None:
         r_m, r_n = radii(lat)
@@ -567,7 +567,7 @@ def _build(values, t, depth, stern_sign, rep: ImportReport, used) -> Trajectory:
         rep.derived.append("vel_n from lat/lon/depth (central differences, WGS84 radii): "
                            "no velocity columns")
     if vel_b is None:
-        vel_b = np.column_stack([sum(c[j][i] * vel_n[:, j] for j in range(3)) for i in range(3)])
+        vel_b = apply_t(c, vel_n)
         rep.derived.append("vel_b from vel_n and the attitude (C_n^b vel_n)")
     if has_b and has_n:
         rep.choices.append("both body and NED velocities logged: both kept")

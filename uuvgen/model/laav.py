@@ -25,6 +25,9 @@ from uuvgen.config.mission import Mission
 from uuvgen.config.vehicle import Vehicle
 from uuvgen.errors import ConfigError
 from uuvgen.model.channel import Dynamics, PiecewiseChannel, State
+from uuvgen.nav.motion import MotionSample, Side
+
+__all__ = ["CommandTable", "LaavMotion", "MotionSample", "command_table"]
 
 
 @dataclass(frozen=True)
@@ -91,20 +94,6 @@ def command_table(mission: Mission, vehicle: Vehicle, gravity_mps2: float,
     return CommandTable(turning=cols["yaw_rate"] != 0.0, **cols)
 
 
-@dataclass(frozen=True)
-class MotionSample:
-    """Channel values and their time derivatives at query times (SI, rad)."""
-
-    u: np.ndarray
-    du: np.ndarray
-    roll: np.ndarray
-    droll: np.ndarray
-    pitch: np.ndarray
-    dpitch: np.ndarray
-    heading: np.ndarray   # unwrapped (continuous) heading, rad
-    dheading: np.ndarray
-
-
 class LaavMotion:
     """The LAAV channels of a mission, evaluable at any sorted array of times."""
 
@@ -143,7 +132,7 @@ class LaavMotion:
     # Every channel is C1 and the IMU depends on first derivatives only: no one-sided limits.
     continuous_rates = True
 
-    def evaluate(self, t: np.ndarray, side: str = "right") -> MotionSample:
+    def evaluate(self, t: np.ndarray, side: Side = "right") -> MotionSample:
         u, du, _ = self.surge.evaluate(t)
         r, dr, psi = self.yaw.evaluate(t)
         phi, dphi, _ = self.roll.evaluate(t)

@@ -24,7 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from uuvgen.model.laav import CommandTable, MotionSample
+from uuvgen.model.laav import CommandTable
+from uuvgen.nav.motion import MotionSample, Side
 
 DEFAULT_TRANSITION_S = 10.0
 
@@ -40,7 +41,7 @@ class PiecewiseLinear:
             self.slopes = np.where(dk > 0, np.diff(self.values) / dk, 0.0)
         self.integrals = np.concatenate([[0.0], np.cumsum(0.5 * dk * (self.values[1:] + self.values[:-1]))])
 
-    def evaluate(self, t, side: str = "right"):
+    def evaluate(self, t, side: Side = "right"):
         """Value, slope and integral at ``t``; at a knot the slope is the ``side`` limit."""
         t = np.asarray(t, dtype=float)
         i = np.clip(np.searchsorted(self.knots, t, side=side) - 1, 0, len(self.slopes) - 1)
@@ -112,7 +113,7 @@ class PsinsMotion:
     # left limit there (``evaluate(t, side="left")``).
     continuous_rates = False
 
-    def evaluate(self, t, side: str = "right") -> MotionSample:
+    def evaluate(self, t, side: Side = "right") -> MotionSample:
         t = np.asarray(t, dtype=float)
         u, du, _ = self.speed.evaluate(t, side)
         i = np.clip(np.searchsorted(self._yaw_knots, t, side=side) - 1, 0, len(self._yaw_rates) - 1)

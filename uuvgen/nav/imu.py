@@ -5,8 +5,10 @@
     omega_ib^b = omega_nb^b + C_n^b (omega_ie^n + omega_en^n)         (Eq. 42-43)
 
 with g^n = [0, 0, g]. Evaluated at any instants; the increments over an interval are the
-Gauss-Legendre quadrature of these smooth functions (``uuvgen.generate``), which is the
-exact inverse of a strapdown INS's integration (DESIGN.md, "Consistency").
+quadrature of these smooth functions in ``nav.synthesis`` (Gauss-Lobatto on interior nodes,
+or the four-point rule on the samples), which is the exact inverse of a strapdown INS's
+integration (DESIGN.md, "Consistency"). C_n^b = (C_b^n)^T is applied component by
+component (``kin.c``, ``rotation.dcm_nb_parts``).
 """
 
 from __future__ import annotations

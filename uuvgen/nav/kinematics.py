@@ -19,12 +19,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uuvgen.nav.motion import MotionSample
+from uuvgen.nav.rotation import Parts, dcm_nb_parts
+
 
 @dataclass
 class BodyKinematics:
-    """Attitude matrix components ``c[i][j]`` of C_b^n, omega_nb^b, V^n and dV^n/dt (SI)."""
+    """C_b^n as components ``c[i][j]`` (``rotation.dcm_nb_parts``), omega_nb^b, V^n and
+    dV^n/dt (SI), each component an array over the query times."""
 
-    c: tuple            # 3x3 nested tuple of arrays: c[i][j] = (C_b^n)_ij
+    c: Parts            # c[i][j] = (C_b^n)_ij
     rate_nb_b: tuple    # (p, q, r), rad/s
     vel_n: tuple        # (vN, vE, vD), m/s
     dvel_n: tuple       # d/dt of vel_n, m/s^2
@@ -35,24 +39,10 @@ def _trig(roll, pitch, heading):
             np.cos(heading), np.sin(heading))
 
 
-def _dcm(cr, sr, cp, sp, ch, sh):
-    return (
-        (cp * ch, sr * sp * ch - cr * sh, cr * sp * ch + sr * sh),
-        (cp * sh, sr * sp * sh + cr * ch, cr * sp * sh - sr * ch),
-        (-sp, sr * cp, cr * cp),
-    )
-
-
 def _rates(cr, sr, cp, sp, droll, dpitch, dheading):
     return (droll - dheading * sp,
             dpitch * cr + dheading * sr * cp,
             -dpitch * sr + dheading * cr * cp)
-
-
-def dcm_nb(roll, pitch, heading):
-    """C_b^n = Rz(psi) Ry(theta) Rx(phi) as a nested tuple of component arrays (the transpose
-    of the paper's Eq. 40)."""
-    return _dcm(*_trig(roll, pitch, heading))
 
 
 def body_rates(roll, pitch, droll, dpitch, dheading):
@@ -61,10 +51,10 @@ def body_rates(roll, pitch, droll, dpitch, dheading):
     return _rates(cr, sr, cp, sp, droll, dpitch, dheading)
 
 
-def body_kinematics(m) -> BodyKinematics:
+def body_kinematics(m: MotionSample) -> BodyKinematics:
     """All kinematic quantities of a ``MotionSample`` ``m`` (channels and their rates)."""
     cr, sr, cp, sp, ch, sh = _trig(m.roll, m.pitch, m.heading)
-    c = _dcm(cr, sr, cp, sp, ch, sh)
+    c = dcm_nb_parts(cr, sr, cp, sp, ch, sh)
     rate = _rates(cr, sr, cp, sp, m.droll, m.dpitch, m.dheading)
     u, du = m.u, m.du
     vel = (u * c[0][0], u * c[1][0], -u * sp)

@@ -13,7 +13,8 @@ two-sample ("one plus previous") algorithm (Savage 1998; Yan Gongmin's PSINS ``i
     pos_k   = pos_{k-1} + trapezoid of v over the interval (Eq. 48-49)
 
 It runs sample by sample (the INS is sequential by nature) on Python floats, about
-5-10 us a step. The gravity model must be the one the IMU was made with (the artefact says).
+5-10 us a step, with the scalar quaternion kernels of ``nav.rotation``. The gravity model
+must be the one the IMU was made with (the artefact says).
 """
 
 from __future__ import annotations
@@ -24,41 +25,9 @@ import numpy as np
 
 from uuvgen.data import Nav
 from uuvgen.nav import earth
+from uuvgen.nav.rotation import dcm_parts_from_quat, euler_from_quat, quat_from_euler, quat_from_rotvec, quat_mul
 
 InsResult = Nav  # the INS solution is a navigation history like the truth
-
-
-def _qmul(a, b):
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return (aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw)
-
-
-def _rv2q(x, y, z):
-    a2 = x * x + y * y + z * z
-    if a2 < 1e-16:  # series, exact to rounding for |phi| < 1e-8
-        return (1.0 - a2 / 8.0, 0.5 * x, 0.5 * y, 0.5 * z)
-    a = math.sqrt(a2)
-    s = math.sin(0.5 * a) / a
-    return (math.cos(0.5 * a), s * x, s * y, s * z)
-
-
-def _euler2q(roll, pitch, heading):
-    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
-    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
-    ch, sh = math.cos(heading / 2), math.sin(heading / 2)
-    return (ch * cp * cr + sh * sp * sr, ch * cp * sr - sh * sp * cr,
-            ch * sp * cr + sh * cp * sr, sh * cp * cr - ch * sp * sr)
-
-
-def _q2dcm(q):
-    w, x, y, z = q
-    return ((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
-            (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
-            (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)))
 
 
 def run_ins(dtheta: np.ndarray, dv: np.ndarray, dt: float, lat0: float, lon0: float,
@@ -81,7 +50,7 @@ def run_ins(dtheta: np.ndarray, dv: np.ndarray, dt: float, lat0: float, lon0: fl
             return gravity_constant
         return float(earth.gravity_down(np.array(L), np.array(h), gravity_model, gravity_constant))
 
-    q = _euler2q(*att0)
+    q = tuple(float(x) for x in quat_from_euler(att0))
     vn, ve, vd = (float(x) for x in vel0)
     L, lam, d = float(lat0), float(lon0), float(depth0)
     lat[0], lon[0], dep[0] = L, lam, d
@@ -121,7 +90,7 @@ def run_ins(dtheta: np.ndarray, dv: np.ndarray, dt: float, lat0: float, lon0: fl
         bx = ux + 0.5 * (ty * uz - tz * uy) + ((py * uz - pz * uy) + (qy * tz - qz * ty)) / 12.0
         by = uy + 0.5 * (tz * ux - tx * uz) + ((pz * ux - px * uz) + (qz * tx - qx * tz)) / 12.0
         bz = uz + 0.5 * (tx * uy - ty * ux) + ((px * uy - py * ux) + (qx * ty - qy * tx)) / 12.0
-        c = _q2dcm(q)
+        c = dcm_parts_from_quat(*q)
         nx = c[0][0] * bx + c[0][1] * by + c[0][2] * bz
         ny = c[1][0] * bx + c[1][1] * by + c[1][2] * bz
         nz = c[2][0] * bx + c[2][1] * by + c[2][2] * bz
@@ -142,7 +111,7 @@ def run_ins(dtheta: np.ndarray, dv: np.ndarray, dt: float, lat0: float, lon0: fl
         phx = tx + (py * tz - pz * ty) / 12.0
         phy = ty + (pz * tx - px * tz) / 12.0
         phz = tz + (px * ty - py * tx) / 12.0
-        q = _qmul(_rv2q(-zx, -zy, -zz), _qmul(q, _rv2q(phx, phy, phz)))
+        q = quat_mul(quat_from_rotvec(-zx, -zy, -zz), quat_mul(q, quat_from_rotvec(phx, phy, phz)))
         if k % 1000 == 999:
             nq = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
             q = (q[0] / nq, q[1] / nq, q[2] / nq, q[3] / nq)
@@ -164,14 +133,7 @@ def run_ins(dtheta: np.ndarray, dv: np.ndarray, dt: float, lat0: float, lon0: fl
         lat[k + 1], lon[k + 1], dep[k + 1] = L, lam, d
         att_q[k + 1] = q
         vel[k + 1] = (vn, ve, vd)
-    att = _quat_to_euler(att_q)
+    att = euler_from_quat(att_q)
     t = np.arange(m + 1) * dt
     return Nav(t=t, lat=lat, lon=lon, depth=dep, att=att, vel_n=vel)
 
-
-def _quat_to_euler(q: np.ndarray) -> np.ndarray:
-    w, x, y, z = q.T
-    roll = np.arctan2(2 * (y * z + w * x), 1 - 2 * (x * x + y * y))
-    pitch = -np.arcsin(np.clip(2 * (x * z - w * y), -1.0, 1.0))
-    heading = np.mod(np.arctan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z)), 2 * np.pi)
-    return np.stack([roll, pitch, heading], -1)

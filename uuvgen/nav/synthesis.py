@@ -1,4 +1,4 @@
-"""Truth AVP and exact IMU increments from a motion model (any object with ``evaluate(t)``).
+"""Truth AVP and exact IMU increments from a motion model (``nav.motion.Motion``).
 
 Time base: t_k = k dt, k = 0..M. Truth is evaluated at every t_k; IMU sample k integrates
 (t_{k-1}, t_k]. Inside each interval the angular rate and specific force are integrated by
@@ -29,14 +29,17 @@ It needs one evaluation per interval instead of two or more.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 
 from uuvgen.nav import earth
 from uuvgen.nav.imu import earth_terms, ideal_imu
-from uuvgen.nav.kinematics import body_kinematics
+from uuvgen.nav.kinematics import BodyKinematics, body_kinematics
+from uuvgen.nav.motion import Motion, MotionSample
 
 BLOCK = 1 << 15  # intervals per block (a few MB of temporaries per array)
 MAX_NODES = 10
@@ -45,6 +48,25 @@ GRID_RULE_C = 19.0 / 720.0   # error constant of the one-sided four-point rule (
 W_CENTRAL = np.array([-1.0, 13.0, 13.0, -1.0]) / 24.0   # over (x1, x2] of x0..x3
 W_RIGHT = np.array([9.0, 19.0, -5.0, 1.0]) / 24.0       # over (x0, x1]
 W_LEFT = np.array([1.0, -5.0, 19.0, 9.0]) / 24.0        # over (x2, x3]
+
+Progress = Callable[[int, int], None]
+"""``progress(done, total)``: intervals synthesized so far, of all."""
+Sink = Callable[[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray], None]
+"""``sink(first_row, att, vel_n, rate_b, speed)``: receives the truth rows block by block."""
+
+
+class Rule(NamedTuple):
+    """The four-point stencils of one block (``_rule``): intervals ``c0..c1-1`` take the
+    central rule (global indices), the listed intervals ``k`` take their own stencil starting
+    at local sample ``first`` (samples ``lo..hi`` are evaluated) with ``weights`` (len(k), 4)."""
+
+    k0: int               # first interval of the block
+    c0: int               # central range [c0, c1)
+    c1: int
+    lo: int               # global index of local sample 0
+    k: np.ndarray         # intervals with a special stencil (block ends, around breakpoints)
+    first: np.ndarray     # local index of each special stencil's first sample
+    weights: np.ndarray   # (len(k), 4) weights of each special stencil (per unit dt)
 
 
 def quadrature_nodes(dt: float, bandwidth_rad_s: float, tolerance: float = TOLERANCE) -> int:
@@ -84,7 +106,7 @@ class Synthesis:
     nodes: int   # Lobatto nodes per interval, or 0 for the four-point rule on the samples
 
 
-def _allocate(t: np.ndarray, m_intervals: int, nodes: int, sink) -> Synthesis:
+def _allocate(t: np.ndarray, m_intervals: int, nodes: int, sink: Sink | None) -> Synthesis:
     """Output arrays; with a ``sink`` the truth rows are streamed, not kept (positions and the
     increments are kept: the next block and the IMU errors need them)."""
     n = m_intervals + 1
@@ -93,10 +115,10 @@ def _allocate(t: np.ndarray, m_intervals: int, nodes: int, sink) -> Synthesis:
                      big(n), np.empty((m_intervals, 3)), np.empty((m_intervals, 3)), nodes)
 
 
-def grid_breakpoints(motion, dt: float, m_intervals: int) -> np.ndarray | None:
+def grid_breakpoints(motion: Motion, dt: float, m_intervals: int) -> np.ndarray | None:
     """Grid indices of the motion's breakpoints, or None if the four-point rule cannot be used
     (a breakpoint between samples, or a smooth piece shorter than three intervals)."""
-    bp = np.asarray(getattr(motion, "breakpoints", []), dtype=float)
+    bp = np.asarray(motion.breakpoints, dtype=float)
     j = np.rint(bp / dt)
     if np.any(np.abs(bp / dt - j) > 1e-6):
         return None
@@ -108,9 +130,10 @@ def grid_breakpoints(motion, dt: float, m_intervals: int) -> np.ndarray | None:
     return j
 
 
-def synthesize(motion, lat0: float, lon0: float, depth0: float, rate_hz: float, duration_s: float,
+def synthesize(motion: Motion, lat0: float, lon0: float, depth0: float, rate_hz: float, duration_s: float,
                gravity_model: str = "constant", gravity_constant: float = earth.G_PAPER,
-               nodes: int | None = None, progress=None, sink=None) -> Synthesis:
+               nodes: int | None = None, progress: Progress | None = None,
+               sink: Sink | None = None) -> Synthesis:
     """Evaluate ``motion`` on the grid and integrate exact IMU increments over each interval."""
     dt = 1.0 / rate_hz
     m_intervals = int(np.floor(duration_s * rate_hz + 1e-9))
@@ -123,7 +146,7 @@ def synthesize(motion, lat0: float, lon0: float, depth0: float, rate_hz: float, 
                                        gravity_model, gravity_constant, progress, sink)
         nodes = quadrature_nodes(dt, motion.bandwidth_rad_s)
     t = np.arange(m_intervals + 1) * dt
-    bp = np.asarray(getattr(motion, "breakpoints", []), dtype=float) / dt
+    bp = np.asarray(motion.breakpoints, dtype=float) / dt
     on_grid = np.abs(bp - np.rint(bp)) < 1e-6
     # breakpoints that are samples, and the end (motion beyond it is held, not continued)
     breaks_all = np.append(np.rint(bp[on_grid]).astype(np.int64), m_intervals)
@@ -171,8 +194,10 @@ def synthesize(motion, lat0: float, lon0: float, depth0: float, rate_hz: float, 
     return out
 
 
-def _synthesize_on_grid(motion, lat0, lon0, depth0, dt, m_intervals, breaks, gravity_model,
-                        gravity_constant, progress, sink=None) -> Synthesis:
+def _synthesize_on_grid(motion: Motion, lat0: float, lon0: float, depth0: float, dt: float,
+                        m_intervals: int, breaks: np.ndarray, gravity_model: str,
+                        gravity_constant: float, progress: Progress | None,
+                        sink: Sink | None = None) -> Synthesis:
     """The four-point rule on the samples (module docstring); same outputs as ``synthesize``."""
     n = m_intervals + 1
     t = np.arange(n) * dt
@@ -213,7 +238,7 @@ def _synthesize_on_grid(motion, lat0, lon0, depth0, dt, m_intervals, breaks, gra
     return out
 
 
-def _rule(k0: int, k1: int, lo: int, hi: int, edges: np.ndarray):
+def _rule(k0: int, k1: int, lo: int, hi: int, edges: np.ndarray) -> Rule:
     """Stencils for intervals k0..k1-1 with samples lo..hi evaluated: the range where the
     central rule applies, and for the other intervals (block ends, both sides of each
     breakpoint) the local index of the stencil's first sample and its weights."""
@@ -231,12 +256,12 @@ def _rule(k0: int, k1: int, lo: int, hi: int, edges: np.ndarray):
     # samples k-2..k+1 lie in the piece
     first = np.where(central, k - 1, np.where(right, k, k - 2)) - lo
     weights = np.where(central[:, None], W_CENTRAL, np.where(right[:, None], W_RIGHT, W_LEFT))
-    return k0, c0, c1, lo, k, first, weights
+    return Rule(k0, c0, c1, lo, k, first, weights)
 
 
-def _apply_stencils(values: np.ndarray, rule, dt: float) -> np.ndarray:
+def _apply_stencils(values: np.ndarray, rule: Rule, dt: float) -> np.ndarray:
     """Per-interval integrals of ``values`` (at samples lo..hi) with the stencils of ``_rule``."""
-    k0, c0, c1, lo, k, first, w = rule
+    k0, c0, c1, lo, k, first, w = rule.k0, rule.c0, rule.c1, rule.lo, rule.k, rule.first, rule.weights
     n = max(c1, k[-1] + 1 if len(k) else c1) - k0
     total = np.empty((n,) + values.shape[1:])
     a, b = c0 - lo, c1 - lo
@@ -250,7 +275,8 @@ def _apply_stencils(values: np.ndarray, rule, dt: float) -> np.ndarray:
     return total
 
 
-def _left_limit_jumps(motion, t, b, local, terms, rate_ib, f_b):
+def _left_limit_jumps(motion: Motion, t: np.ndarray, b: np.ndarray, local: np.ndarray,
+                      terms, rate_ib: np.ndarray, f_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Left minus right limit of omega_ib^b and f^b at breakpoint samples ``b`` (global), held at
     ``local`` in the block's evaluated arrays (only for motions whose rates jump, like the
     PSINS baseline)."""
@@ -259,12 +285,12 @@ def _left_limit_jumps(motion, t, b, local, terms, rate_ib, f_b):
     return w_left - rate_ib[local], f_left - f_b[local]
 
 
-def _correct_stencils(total: np.ndarray, rule, jumps: dict, dt: float) -> None:
+def _correct_stencils(total: np.ndarray, rule: Rule, jumps: dict, dt: float) -> None:
     """Add w * (left - right limit) for stencil samples at a breakpoint that close an interval
     from the left (the stencils of ``_rule``; the bulk central range never holds one)."""
     if not jumps:
         return
-    k0, _, _, lo, k, first, w = rule
+    k0, lo, k, first, w = rule.k0, rule.lo, rule.k, rule.first, rule.weights
     for i in range(len(k)):
         for j in range(4):
             s = int(first[i]) + j
@@ -293,7 +319,8 @@ def _positions(lat0: float, lon0: float, depth0: float, dn, de, dd):
     return lat, lon, depth
 
 
-def _emit(out: Synthesis, g: slice, m, kin, sel: slice, sink) -> None:
+def _emit(out: Synthesis, g: slice, m: MotionSample, kin: BodyKinematics, sel: slice,
+          sink: Sink | None) -> None:
     """Truth samples g (global rows) from the evaluated motion ``m``/``kin`` at ``sel``: into
     the output arrays, or handed to ``sink(first_row, att, vel_n, rate_b, speed)``."""
     if sink is None:

@@ -362,8 +362,7 @@ def _mean_rate(t: np.ndarray, angle: np.ndarray, a: int, b: int) -> float:
 
 def _local_ne(lat: np.ndarray, lon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """North/east (m) of each point from the first, on the WGS84 tangent plane there."""
-    a, e2 = 6378137.0, 6.69437999014e-3  # WGS84 semi-major axis (m), eccentricity^2
-    s = math.sin(float(lat[0]))
-    rm = a * (1 - e2) / (1 - e2 * s * s) ** 1.5
-    rn = a / math.sqrt(1 - e2 * s * s)
+    from uuvgen.nav.earth import radii
+
+    rm, rn = radii(np.asarray(lat[0], dtype=float))
     return (lat - lat[0]) * rm, (lon - lon[0]) * rn * math.cos(float(lat[0]))
