@@ -12,7 +12,7 @@ from scipy.linalg import expm
 
 from uuvgen.config.mission import Mission
 from uuvgen.config.vehicle import Vehicle
-from uuvgen.model.channel import Dynamics, PiecewiseChannel, State, free_response
+from uuvgen.model.channel import SETTLE_E_FOLDS, Dynamics, PiecewiseChannel, State, free_response
 from uuvgen.model.laav import LaavMotion, command_table
 from uuvgen.nav.earth import G_PAPER
 
@@ -108,6 +108,21 @@ def test_transition_matrix_is_expm(zeta):
         y, dy, _ = free_response(dyn, 0.0, State(1.0, 0.0), np.array([tau]))
         y2, dy2, _ = free_response(dyn, 0.0, State(0.0, 1.0), np.array([tau]))
         np.testing.assert_allclose([[y[0], y2[0]], [dy[0], dy2[0]]], phi, rtol=1e-9, atol=1e-13)
+
+
+@pytest.mark.parametrize("zeta", [0.05, 0.7, 1.0, 1.5, 6.0])
+def test_transient_dropped_after_settle_time_is_below_rounding(zeta):
+    """``free_response`` skips the transient after ``settle_time``: there the full state
+    transition (all four entries of Phi) is below 1e-17, in every damping regime."""
+    wn = 0.7
+    dyn = Dynamics(zeta, wn)
+    sigma = zeta * wn
+    for tau in dyn.settle_time * np.array([1.0, 1.5, 3.0]):
+        c, s = dyn.transition(np.array([tau]))
+        phi = [c + sigma * s, s, -wn**2 * s, c - sigma * s]   # C I + S (A + sigma I)
+        assert max(abs(float(x[0])) for x in phi) < 1e-17 * max(1.0, wn**2)
+    c, s = dyn.transition(np.array([dyn.settle_time / SETTLE_E_FOLDS * 30.0]))  # 30 e-folds: not yet
+    assert max(abs(float(c[0])), abs(float(s[0]))) > 1e-17
 
 
 def test_piecewise_channel_is_c1_and_integral_exact():

@@ -30,6 +30,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+SETTLE_E_FOLDS = 45.0
+"""Time constants of the slowest mode after which a transient is dropped (``settle_time``):
+40 e-folds put the envelope below 1e-17 (e^-40 = 4.2e-18), the 5 more cover the factor
+(wn tau) of the critically damped S = tau exp(-wn tau) (45 e^-45 = 1.3e-18), so the dropped
+part is below rounding relative to the initial error in every damping regime."""
+
 
 @dataclass(frozen=True)
 class Dynamics:
@@ -40,12 +46,12 @@ class Dynamics:
 
     @property
     def settle_time(self) -> float:
-        """Elapsed time (s) after which the slowest mode's envelope is below 1e-17 (40 e-folds);
-        the power of tau in the critically damped S is covered by the margin."""
+        """Elapsed time (s) after ``SETTLE_E_FOLDS`` time constants of the slowest mode, when
+        its envelope is below 1e-17 (module constant)."""
         sigma = self.zeta * self.omega_n
         disc = 1.0 - self.zeta * self.zeta
         slow = sigma if disc >= 0 else sigma - self.omega_n * np.sqrt(-disc)
-        return 45.0 / slow
+        return SETTLE_E_FOLDS / slow
 
     def transition(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(C, S) of the state-transition matrix at elapsed times ``tau`` (s, >= 0)."""
