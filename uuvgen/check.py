@@ -8,6 +8,8 @@ error specification predicts.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from uuvgen.data import Trajectory
@@ -60,7 +62,7 @@ def check(traj: Trajectory, measured: bool = False) -> dict:
     """Worst and final INS-minus-truth differences (the ``uuvgen check`` report)."""
     d = differences(traj, strapdown(traj, measured))
     att = d["attitude_rad"]
-    report = {
+    report: dict[str, Any] = {
         "increments": "measured" if measured else "true",
         "duration_s": float(d["t"][-1] - d["t"][0]),
         "samples": int(len(d["t"])),

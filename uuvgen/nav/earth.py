@@ -16,7 +16,7 @@ GM = 3.986004418e14                  # m^3/s^2
 M_RATIO = OMEGA_IE**2 * A_M**2 * (A_M * (1 - F)) / GM
 
 
-def radii(lat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def radii(lat: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
     """Meridian R_M and prime-vertical R_N radii of curvature (m) at geodetic ``lat`` (rad)."""
     s2 = np.sin(lat) ** 2
     w = 1.0 - E2 * s2

@@ -145,9 +145,8 @@ def _corrupt(
         bias = bias + repeat * rngs["turn_on"].standard_normal(3)
     const = bias * dt if np.any(bias != 0) else None
 
-    white = np.asarray(sensor.white_noise, dtype=float) * math.sqrt(dt)
-    if not np.any(white > 0):
-        white = None
+    white_sd = np.asarray(sensor.white_noise, dtype=float) * math.sqrt(dt)
+    white = white_sd if np.any(white_sd > 0) else None
 
     gm = None
     b_instab = np.asarray(sensor.bias_instability, dtype=float)

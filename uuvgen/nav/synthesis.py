@@ -32,7 +32,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
 
@@ -227,10 +227,10 @@ def _synthesize_on_grid(motion: Motion, lat0: float, lon0: float, depth0: float,
         out.dtheta[k0:k1] = _apply_stencils(rate_ib, rule, dt)
         out.dv[k0:k1] = _apply_stencils(f_b, rule, dt)
         if not motion.continuous_rates:  # intervals ending at a breakpoint see its left limit
-            b = edges[1:][(edges[1:] >= lo) & (edges[1:] <= hi)]  # breakpoints and the end
-            if len(b):
-                local = b - lo
-                dw, df = _left_limit_jumps(motion, t, b, local, terms, rate_ib, f_b)
+            ends = edges[1:][(edges[1:] >= lo) & (edges[1:] <= hi)]  # breakpoints and the end
+            if len(ends):
+                local = ends - lo
+                dw, df = _left_limit_jumps(motion, t, ends, local, terms, rate_ib, f_b)
                 _correct_stencils(out.dtheta[k0:k1], rule, dict(zip(local.tolist(), dw, strict=True)), dt)
                 _correct_stencils(out.dv[k0:k1], rule, dict(zip(local.tolist(), df, strict=True)), dt)
         if progress is not None:
@@ -323,8 +323,8 @@ def _emit(out: Synthesis, g: slice, m: MotionSample, kin: BodyKinematics, sel: s
           sink: Sink | None) -> None:
     """Truth samples g (global rows) from the evaluated motion ``m``/``kin`` at ``sel``: into
     the output arrays, or handed to ``sink(first_row, att, vel_n, rate_b, speed)``."""
-    if sink is None:
-        att, vel, rate, speed = out.att[g], out.vel_n[g], out.rate_b[g], out.speed[g]
+    if sink is None:  # in memory: the truth arrays were allocated (``_allocate``)
+        att, vel, rate, speed = (cast(np.ndarray, a)[g] for a in (out.att, out.vel_n, out.rate_b, out.speed))
     else:
         n = g.stop - g.start
         att, vel, rate, speed = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3)), np.empty(n)
