@@ -28,6 +28,7 @@ from uuvgen.nav import earth
 from uuvgen.nav.rotation import dcm_parts_from_quat, euler_from_quat, quat_from_euler, quat_from_rotvec, quat_mul
 
 InsResult = Nav  # the INS solution is a navigation history like the truth
+RENORMALISE_EVERY = 1000  # steps between renormalisations of the attitude quaternion
 
 
 def run_ins(dtheta: np.ndarray, dv: np.ndarray, dt: float, lat0: float, lon0: float,
@@ -112,7 +113,7 @@ def run_ins(dtheta: np.ndarray, dv: np.ndarray, dt: float, lat0: float, lon0: fl
         phy = ty + (pz * tx - px * tz) / 12.0
         phz = tz + (px * ty - py * tx) / 12.0
         q = quat_mul(quat_from_rotvec(-zx, -zy, -zz), quat_mul(q, quat_from_rotvec(phx, phy, phz)))
-        if k % 1000 == 999:
+        if k % RENORMALISE_EVERY == RENORMALISE_EVERY - 1:
             nq = math.sqrt(q[0] ** 2 + q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
             q = (q[0] / nq, q[1] / nq, q[2] / nq, q[3] / nq)
         # Position: trapezoid of velocity, radii at the mid-interval.

@@ -48,6 +48,7 @@ GRID_RULE_C = 19.0 / 720.0   # error constant of the one-sided four-point rule (
 W_CENTRAL = np.array([-1.0, 13.0, 13.0, -1.0]) / 24.0   # over (x1, x2] of x0..x3
 W_RIGHT = np.array([9.0, 19.0, -5.0, 1.0]) / 24.0       # over (x0, x1]
 W_LEFT = np.array([1.0, -5.0, 19.0, 9.0]) / 24.0        # over (x2, x3]
+ON_GRID = 1e-6   # a breakpoint within this many intervals of a sample is on that sample
 
 Progress = Callable[[int, int], None]
 """``progress(done, total)``: intervals synthesized so far, of all."""
@@ -120,7 +121,7 @@ def grid_breakpoints(motion: Motion, dt: float, m_intervals: int) -> np.ndarray 
     (a breakpoint between samples, or a smooth piece shorter than three intervals)."""
     bp = np.asarray(motion.breakpoints, dtype=float)
     j = np.rint(bp / dt)
-    if np.any(np.abs(bp / dt - j) > 1e-6):
+    if np.any(np.abs(bp / dt - j) > ON_GRID):
         return None
     j = np.unique(j.astype(np.int64))
     j = j[(j > 0) & (j < m_intervals)]
@@ -147,7 +148,7 @@ def synthesize(motion: Motion, lat0: float, lon0: float, depth0: float, rate_hz:
         nodes = quadrature_nodes(dt, motion.bandwidth_rad_s)
     t = np.arange(m_intervals + 1) * dt
     bp = np.asarray(motion.breakpoints, dtype=float) / dt
-    on_grid = np.abs(bp - np.rint(bp)) < 1e-6
+    on_grid = np.abs(bp - np.rint(bp)) < ON_GRID
     # breakpoints that are samples, and the end (motion beyond it is held, not continued)
     breaks_all = np.append(np.rint(bp[on_grid]).astype(np.int64), m_intervals)
     x, w = lobatto(nodes)
