@@ -15,6 +15,7 @@ import numpy as np
 from uuvgen.data import Trajectory
 from uuvgen.errors import InputError
 from uuvgen.nav import earth
+from uuvgen.nav.rotation import wrap_pi
 from uuvgen.nav.strapdown import InsResult, run_ins
 
 
@@ -48,7 +49,7 @@ def differences(traj: Trajectory, ins: InsResult) -> dict[str, np.ndarray]:
     north = (ins.lat[idx] - nav.lat) * (r_m + h)
     east = (ins.lon[idx] - nav.lon) * (r_n + h) * np.cos(nav.lat)
     datt = ins.att[idx] - nav.att
-    datt[:, 2] = (datt[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    datt[:, 2] = wrap_pi(datt[:, 2])
     return {
         "t": nav.t,
         "horizontal_m": np.hypot(north, east),
