@@ -1,7 +1,8 @@
 """Attitude vocabulary: ZYX Euler angles, rotation matrices C_b^n, Hamilton quaternions.
 
-Every conversion between attitude representations in uuvgen is written here, once.
-Conventions (``uuvgen/__init__.py``):
+Every conversion between uuvgen's attitude representations is written here, once (the
+PSINS 3-1-2 angles of the PSINS export are in ``io/export/frames.py``). Conventions
+(``uuvgen/__init__.py``):
 
 - Euler angles ``att = (roll, pitch, heading)`` in the ZYX sequence, radians; heading is
   returned in [0, 2 pi). In scipy's terms this is the *intrinsic* sequence ``"ZYX"`` with the
