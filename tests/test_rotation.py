@@ -15,6 +15,7 @@ from scipy.spatial.transform import Rotation
 
 from uuvgen.io.export import frames
 from uuvgen.nav import earth, geodesy, rotation
+from uuvgen.nav.kinematics import body_rates, euler_rates
 from uuvgen.units import DEG, RAD2DEG
 
 N = 1000
@@ -155,6 +156,21 @@ def test_apply_and_apply_t_are_the_matrix_products():
     np.testing.assert_allclose(rotation.apply(c, v), np.einsum("nij,nj->ni", c, v), rtol=RTOL, atol=ATOL)
     np.testing.assert_allclose(rotation.apply_t(c, rotation.apply(c, v)), v, rtol=RTOL, atol=ATOL)
     np.testing.assert_allclose(rotation.apply(c[0], v), v @ c[0].T, rtol=RTOL, atol=ATOL)
+
+
+def test_euler_rates_invert_body_rates_and_match_the_derivative_of_the_dcm():
+    """Eq. 13 both ways, and omega_nb^b from dC_b^n/dt = C_b^n [omega x] by finite differences."""
+    rng = np.random.default_rng(12)
+    att = _random_att(rng, 200, max_pitch_deg=80.0)
+    rates = rng.normal(size=(200, 3)) * 0.1
+    pqr = body_rates(att[:, 0], att[:, 1], *rates.T)
+    np.testing.assert_allclose(np.column_stack(euler_rates(att[:, 0], att[:, 1], *pqr)), rates,
+                               rtol=1e-10, atol=1e-14)
+    h = 1e-6
+    k = 7
+    dc = (rotation.dcm_nb(att[k] + h * rates[k]) - rotation.dcm_nb(att[k] - h * rates[k])) / (2 * h)
+    w = rotation.dcm_nb(att[k]).T @ dc
+    np.testing.assert_allclose([w[2, 1], w[0, 2], w[1, 0]], np.array(pqr)[:, k], rtol=1e-7, atol=1e-9)
 
 
 def test_wrap_pi():

@@ -51,6 +51,14 @@ def body_rates(roll, pitch, droll, dpitch, dheading):
     return _rates(cr, sr, cp, sp, droll, dpitch, dheading)
 
 
+def euler_rates(roll, pitch, p, q, r):
+    """(roll', pitch', heading') from body rates omega_nb^b = (p, q, r): the inverse of
+    ``body_rates`` (Eq. 13 solved for the Euler rates; singular at |pitch| = pi/2)."""
+    sr, cr = np.sin(roll), np.cos(roll)
+    s = q * sr + r * cr
+    return p + np.tan(pitch) * s, q * cr - r * sr, s / np.cos(pitch)
+
+
 def body_kinematics(m: MotionSample) -> BodyKinematics:
     """All kinematic quantities of a ``MotionSample`` ``m`` (channels and their rates)."""
     cr, sr, cp, sp, ch, sh = _trig(m.roll, m.pitch, m.heading)
