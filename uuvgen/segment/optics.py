@@ -59,6 +59,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from uuvgen.data import euler_rates
+
 HORIZONTAL_LABELS = ("straight", "turn_port", "turn_starboard")
 VERTICAL_LABELS = ("level", "dive", "climb")
 
@@ -91,10 +93,7 @@ def heading_rate(dt: float, att: np.ndarray, rate_b: np.ndarray | None = None, *
     """
     att = np.asarray(att, float)
     if rate_b is not None:
-        phi, theta = att[:, 0], att[:, 1]
-        q, r = rate_b[:, 1], rate_b[:, 2]
-        psi_dot = (q * np.sin(phi) + r * np.cos(phi)) / np.cos(theta)
-        return smooth(psi_dot, dt, smooth_s)
+        return smooth(euler_rates(att, rate_b)[2], dt, smooth_s)
     return smooth(np.unwrap(att[:, 2]), dt, smooth_s, deriv=1)
 
 

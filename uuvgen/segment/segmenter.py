@@ -12,17 +12,21 @@ Input signals, from a :class:`uuvgen.data.Trajectory`:
 A log sampled irregularly is first resampled onto a uniform grid at its median interval
 (linear interpolation; the GPR's shared kernel needs one time base). Boundaries found on
 the grid are mapped back to the first trial sample at or after them, so every segment
-starts and ends on a trial sample. NaN gaps are bridged by linear interpolation.
+starts and ends on a trial sample. NaN gaps are bridged by linear interpolation (``uuvgen.data.bridge_gaps``). A resampled
+grid may hold at most ``MAX_GRID_GROWTH`` times the samples: a long gap or a glitched
+time stamp is refused (:func:`uniform_grid`), not filled with invented samples.
 """
 
 from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
+from uuvgen.data import SPEED_SOURCES, Nav, Trajectory, bridge_gaps, time_window, usable
 from uuvgen.errors import InputError, UsageError
 from uuvgen.segment.gpr import SpeedChangePoints
 from uuvgen.segment.optics import (
@@ -36,6 +40,10 @@ from uuvgen.segment.records import Segment, SegmentSet
 
 DEFAULT_YAW_THRESHOLD = math.radians(0.02)   # rad/s, floor of the straight/turn threshold
 DEFAULT_PITCH_THRESHOLD = math.radians(0.03)  # rad, floor of the level/dive-climb threshold
+#: A log resampled onto a uniform grid may grow to at most this many times its samples.
+MAX_GRID_GROWTH = 4.0
+
+Progress = Callable[[int, int, str], None]
 
 
 def default_horizontal(**kw: Any) -> PlaneSegmenter:
@@ -46,19 +54,6 @@ def default_horizontal(**kw: Any) -> PlaneSegmenter:
 def default_vertical(**kw: Any) -> PlaneSegmenter:
     kw.setdefault("threshold", DEFAULT_PITCH_THRESHOLD)
     return PlaneSegmenter(labels=VERTICAL_LABELS, **kw)
-
-
-def _finite_fraction(x: np.ndarray | None) -> float:
-    if x is None or len(x) == 0:
-        return 0.0
-    return float(np.mean(np.isfinite(x)))
-
-
-def _fill(t: np.ndarray, x: np.ndarray) -> np.ndarray:
-    ok = np.isfinite(x)
-    if ok.all():
-        return x
-    return np.interp(t, t[ok], x[ok])
 
 
 class TrialSegmenter:
@@ -128,62 +123,29 @@ class TrialSegmenter:
         }
 
     # ---------------------------------------------------------------------------------
-    def fit(self, trajectory, progress=None) -> TrialSegmenter:
+    def fit(self, trajectory: Trajectory, progress: Progress | None = None) -> TrialSegmenter:
         """Segment ``trajectory`` (a :class:`uuvgen.data.Trajectory`).
 
         ``progress(done, total, stage)``, if given, is called after each of the three stages.
         """
-        sp = copy.deepcopy(self.speed or SpeedChangePoints())
-        hz = copy.deepcopy(self.horizontal or default_horizontal())
-        vt = copy.deepcopy(self.vertical or default_vertical())
-        for est in (sp, hz, vt):
-            try:
-                est.validate()
-            except ValueError as exc:
-                raise UsageError(str(exc)) from None
-        if self.speed_source not in ("auto", "u", "vel_n"):
-            raise UsageError(f"speed source must be auto, u or vel_n (got {self.speed_source!r})")
-        if self.yaw_source not in ("auto", "rate", "heading"):
-            raise UsageError(f"yaw source must be auto, rate or heading (got {self.yaw_source!r})")
-        if not self.smooth_s > 0:
-            raise UsageError(f"smooth must be > 0 s (got {self.smooth_s})")
-        if not 0 < self.steady_fraction <= 1:
-            raise UsageError(f"steady fraction must be in (0, 1] (got {self.steady_fraction})")
-
+        sp, hz, vt = self._estimators()
         nav = trajectory.nav
-        t_all = np.asarray(nav.t, float)
-        if len(t_all) < 2 or not np.all(np.isfinite(t_all)):
-            raise InputError("trial has fewer than two valid sample times")
-        if np.any(np.diff(t_all) <= 0):
-            raise InputError("trial sample times are not strictly increasing")
-        i0, i1 = self._window(t_all)
-        t = t_all[i0:i1]
+        t_all = nav.check_times("trial")
+        i0, i1 = time_window(t_all, self.t_from, self.t_to, what="trial")
+        win = nav.slice(i0, i1)
+        t = win.t
         self.window_ = (float(t[0]), float(t[-1]))
         self.index_window_ = (i0, i1)
-        speed_raw = self._speed(nav, i0, i1)
-        att = self._attitude(nav, i0, i1)
-        rate_b = self._rates(nav, i0, i1)
+        speed_raw, speed_used = win.speed(self.speed_source)
+        att, rate_b = self._attitude(win), self._rates(win)
+        _check_duration(t, sp)
 
-        needed = sp.window_s + sp.predict_s
-        duration = t[-1] - t[0]
-        if duration < needed or len(t) < 4:
-            raise InputError(
-                f"window is {duration:.1f} s long; segmentation needs at least {needed:g} s "
-                f"(GPR sliding window {sp.window_s:g} s + prediction window {sp.predict_s:g} s)")
-
-        # uniform grid
-        dts = np.diff(t)
-        dt = float(np.median(dts))
-        uniform = bool(np.all(np.abs(dts - dt) <= 1e-6 * dt + 1e-9))
-        if uniform:
-            grid = t.copy()
-        else:
-            grid = t[0] + dt * np.arange(int(np.floor((t[-1] - t[0]) / dt + 1e-9)) + 1)
+        grid, dt, uniform = uniform_grid(t, what="trial")
         self.resampled_ = not uniform
         self.grid_t_ = grid
 
-        def on_grid(x):
-            x = _fill(t, np.asarray(x, float))
+        def on_grid(x: np.ndarray) -> np.ndarray:
+            x = bridge_gaps(t, x)
             return x if uniform else np.interp(grid, t, x)
 
         speed = on_grid(speed_raw)
@@ -193,27 +155,14 @@ class TrialSegmenter:
                                                               for k in range(3)])
         psi_dot = heading_rate(dt, att_g, rate_g, smooth_s=self.smooth_s)
         theta = pitch_feature(dt, att_g, smooth_s=self.smooth_s)
-
-        try:
-            for done, (stage, est, feature) in enumerate(
-                    (("speed change points (GPR)", sp, speed),
-                     ("horizontal plane (OPTICS)", hz, psi_dot),
-                     ("vertical plane (OPTICS)", vt, theta)), start=1):
-                est.fit(grid, feature)
-                if progress is not None:
-                    progress(done, 3, stage)
-        except ValueError as exc:
-            raise InputError(str(exc)) from None
+        _fit_stages(((SPEED_STAGE, sp, speed), (HORIZONTAL_STAGE, hz, psi_dot),
+                     (VERTICAL_STAGE, vt, theta)), grid, progress)
         self.speed_model_, self.horizontal_model_, self.vertical_model_ = sp, hz, vt
 
-        # positions for the figures
-        lat = on_grid(nav.lat[i0:i1])
-        lon = on_grid(nav.lon[i0:i1])
-        depth = on_grid(nav.depth[i0:i1])
-        north, east = _local_ne(lat, lon)
+        north, east = _local_ne(on_grid(win.lat), on_grid(win.lon))
         self.signals_ = {"t": grid, "speed": speed, "heading_rate": psi_dot, "pitch": theta,
-                         "heading": att_g[:, 2], "depth": depth, "north": north, "east": east,
-                         "accel": sp.accel_}
+                         "heading": att_g[:, 2], "depth": on_grid(win.depth), "north": north,
+                         "east": east, "accel": sp.accel_}
 
         # grid index -> trial index map, for boundaries
         if uniform:
@@ -221,39 +170,33 @@ class TrialSegmenter:
         else:
             to_trial = i0 + np.searchsorted(t, grid - 1e-9 * dt, side="left")
             to_trial = np.r_[to_trial, i1]
-        self._to_trial = to_trial
-        self._t_all = t_all
-
-        self.speed_ = self._records(
+        records = _Boundaries(t_all, to_trial, i0, i1)
+        self.speed_ = records.segments(
             sp.breakpoints_, sp.labels_,
             lambda a, b, k: {"mean_speed": float(np.mean(speed[a:b])),
                              "mean_accel": float(np.mean(sp.accel_[a:b])),
                              "setting": float(sp.settings_[k])})
         psi = att_g[:, 2]
-        self.horizontal_ = self._records(
+        self.horizontal_ = records.segments(
             hz.breakpoints_, hz.labels_,
             lambda a, b, k: {"mean_yaw_rate": _mean_rate(grid, psi, a, b),
                              "steady_yaw_rate": self._steady(psi_dot, a, b)})
-        self.vertical_ = self._records(
+        self.vertical_ = records.segments(
             vt.breakpoints_, vt.labels_,
             lambda a, b, k: {"mean_pitch": float(np.mean(theta[a:b])),
                              "steady_pitch": self._steady(theta, a, b)})
-        cps = sp.change_points_
         self.change_points_ = np.asarray(
-            [t_all[to_trial[c]] for c in cps if to_trial[c] < i1], dtype=float)
-        rate_hz = 1.0 / dt
+            [t_all[to_trial[c]] for c in sp.change_points_ if to_trial[c] < i1], dtype=float)
         params = self.get_params()
-        params["speed_source_used"] = self._speed_used
-        params["yaw_source_used"] = "rate" if rate_g is not None else "heading"
-        params["resampled"] = self.resampled_
-        params["horizontal_threshold_used"] = hz.threshold_
-        params["vertical_threshold_used"] = vt.threshold_
-        params["sigma_a"] = sp.sigma_a_
-        params["sigma_th"] = sp.threshold_
+        params.update(speed_source_used=speed_used,
+                      yaw_source_used="rate" if rate_g is not None else "heading",
+                      resampled=self.resampled_, horizontal_threshold_used=hz.threshold_,
+                      vertical_threshold_used=vt.threshold_, sigma_a=sp.sigma_a_,
+                      sigma_th=sp.threshold_)
         self.segments_ = SegmentSet(
             trial=self.trial_name, window_s=self.window_, speed=self.speed_,
             horizontal=self.horizontal_, vertical=self.vertical_,
-            change_points_s=self.change_points_, params=params, rate_hz=rate_hz)
+            change_points_s=self.change_points_, params=params, rate_hz=1.0 / dt)
         self.segments_.check_tiling()
         return self
 
@@ -261,62 +204,46 @@ class TrialSegmenter:
         return self.segments_.to_json()
 
     # ---------------------------------------------------------------------------------
-    def _window(self, t: np.ndarray) -> tuple[int, int]:
-        lo, hi = float(t[0]), float(t[-1])
-        tol = 1e-9 * max(1.0, abs(hi))
-        a = lo if self.t_from is None else float(self.t_from)
-        b = hi if self.t_to is None else float(self.t_to)
-        if not (math.isfinite(a) and math.isfinite(b)):
-            raise UsageError("--from/--to must be finite numbers of seconds")
-        if a >= b:
-            raise UsageError(f"window --from {a:g} s --to {b:g} s is empty")
-        if a < lo - tol or b > hi + tol:
-            raise UsageError(
-                f"window {a:g}..{b:g} s lies outside the trial ({lo:g}..{hi:g} s)")
-        i0 = int(np.searchsorted(t, a - tol, side="left"))
-        i1 = int(np.searchsorted(t, b + tol, side="right"))
-        if i1 - i0 < 2:
-            raise InputError(f"window {a:g}..{b:g} s holds fewer than two samples")
-        return i0, i1
+    def _estimators(self) -> tuple[SpeedChangePoints, PlaneSegmenter, PlaneSegmenter]:
+        """Validated copies of the three estimators; the other parameters checked."""
+        sp = copy.deepcopy(self.speed or SpeedChangePoints())
+        hz = copy.deepcopy(self.horizontal or default_horizontal())
+        vt = copy.deepcopy(self.vertical or default_vertical())
+        for est in (sp, hz, vt):
+            try:
+                est.validate()
+            except ValueError as exc:
+                raise UsageError(str(exc)) from None
+        if self.speed_source not in SPEED_SOURCES:
+            raise UsageError(f"speed source must be auto, u or vel_n (got {self.speed_source!r})")
+        if self.yaw_source not in ("auto", "rate", "heading"):
+            raise UsageError(f"yaw source must be auto, rate or heading (got {self.yaw_source!r})")
+        if not self.smooth_s > 0:
+            raise UsageError(f"smooth must be > 0 s (got {self.smooth_s})")
+        if not 0 < self.steady_fraction <= 1:
+            raise UsageError(f"steady fraction must be in (0, 1] (got {self.steady_fraction})")
+        return sp, hz, vt
 
-    def _speed(self, nav, i0: int, i1: int) -> np.ndarray:
-        u = None if nav.vel_b is None else np.asarray(nav.vel_b, float)[i0:i1, 0]
-        vn = None if nav.vel_n is None else np.asarray(nav.vel_n, float)[i0:i1]
-        vnorm = None if vn is None else np.linalg.norm(vn, axis=1)
-        src = self.speed_source
-        if src in ("auto", "u") and _finite_fraction(u) >= 0.5:
-            self._speed_used = "u"
-            return u
-        if src == "u":
-            raise InputError("trial has no usable body speed u (/nav/vel_b); "
-                             "try --speed-source vel_n")
-        if _finite_fraction(vnorm) >= 0.5:
-            self._speed_used = "vel_n"
-            return vnorm
-        raise InputError("trial has no speed: /nav/vel_b and /nav/vel_n are missing or "
-                         "mostly not finite")
-
-    def _attitude(self, nav, i0: int, i1: int) -> np.ndarray:
+    def _attitude(self, nav: Nav) -> np.ndarray:
         att = None if nav.att is None else np.asarray(nav.att, float)
         if att is None or att.ndim != 2 or att.shape[1] < 3:
             raise InputError("trial has no attitude (/nav/att)")
-        att = att[i0:i1]
-        if _finite_fraction(att[:, 1]) < 0.5 or _finite_fraction(att[:, 2]) < 0.5:
+        if not (usable(att[:, 1]) and usable(att[:, 2])):
             raise InputError("trial has no attitude: pitch or heading (/nav/att) is mostly "
                              "not finite")
-        if _finite_fraction(att[:, 0]) < 0.5:
+        if not usable(att[:, 0]):
             att = att.copy()
             att[:, 0] = 0.0
         return att
 
-    def _rates(self, nav, i0: int, i1: int) -> np.ndarray | None:
+    def _rates(self, nav: Nav) -> np.ndarray | None:
         if self.yaw_source == "heading" or nav.rate_b is None:
             if self.yaw_source == "rate":
                 raise InputError("trial logs no body rates (/nav/rate_b); "
-                                 "try --yaw-source heading")
+                                 "use the yaw source 'heading'")
             return None
-        r = np.asarray(nav.rate_b, float)[i0:i1]
-        if _finite_fraction(r[:, 1]) < 0.5 or _finite_fraction(r[:, 2]) < 0.5:
+        r = np.asarray(nav.rate_b, float)
+        if not (usable(r[:, 1]) and usable(r[:, 2])):
             if self.yaw_source == "rate":
                 raise InputError("trial's body rates (/nav/rate_b) are mostly not finite")
             return None
@@ -327,15 +254,75 @@ class TrialSegmenter:
         k = max(int(round(n * self.steady_fraction)), 1)
         return float(np.mean(f[b - k:b]))
 
-    def _records(self, breakpoints, labels, stats) -> list[Segment]:
-        t_all = self._t_all
-        to_trial = self._to_trial
-        i1 = self.index_window_[1]
-        starts = np.r_[0, np.asarray(breakpoints)[:-1]]
+
+SPEED_STAGE = "speed change points (GPR)"
+HORIZONTAL_STAGE = "horizontal plane (OPTICS)"
+VERTICAL_STAGE = "vertical plane (OPTICS)"
+
+
+def _check_duration(t: np.ndarray, sp: SpeedChangePoints) -> None:
+    needed = sp.window_s + sp.predict_s
+    duration = t[-1] - t[0]
+    if duration < needed or len(t) < 4:
+        raise InputError(
+            f"window is {duration:.1f} s long; segmentation needs at least {needed:g} s "
+            f"(GPR sliding window {sp.window_s:g} s + prediction window {sp.predict_s:g} s)")
+
+
+def uniform_grid(t: np.ndarray, *, what: str = "trial",
+                 max_growth: float = MAX_GRID_GROWTH) -> tuple[np.ndarray, float, bool]:
+    """The uniform time grid at the median interval of the increasing times ``t``: the
+    samples themselves when they are uniform (to 1e-6 of the interval), else
+    ``t[0] + k dt`` over their span. Returns (grid, dt, uniform).
+
+    A resampled grid longer than ``max_growth`` times the samples (a long gap, a glitched
+    time stamp) is refused with an :class:`InputError` naming the gap, before anything
+    is allocated: a 1e6 s gap in a 1 Hz log would need a million invented samples, a Unix
+    time stamp among seconds-from-start billions.
+    """
+    dts = np.diff(t)
+    dt = float(np.median(dts))
+    if bool(np.all(np.abs(dts - dt) <= 1e-6 * dt + 1e-9)):
+        return t.copy(), dt, True
+    n = math.floor((float(t[-1]) - float(t[0])) / dt + 1e-9) + 1
+    if n > max_growth * len(t):
+        k = int(np.argmax(dts))
+        raise InputError(
+            f"{what}: a {dts[k]:g} s gap in the sample times after t = {t[k]:g} s (median "
+            f"interval {dt:g} s): a uniform grid over {t[0]:g}..{t[-1]:g} s would need "
+            f"{n:.4g} samples for the {len(t)} logged (at most {max_growth:g} times as "
+            "many); choose a window (t_from, t_to) on one side of the gap")
+    return float(t[0]) + dt * np.arange(n), dt, False
+
+
+def _fit_stages(stages: tuple[tuple[str, Any, np.ndarray], ...], grid: np.ndarray,
+                progress: Progress | None) -> None:
+    """Fit each (stage name, estimator, feature) on ``grid``; a ValueError of an
+    estimator (the data cannot be segmented) becomes an InputError."""
+    try:
+        for done, (stage, est, feature) in enumerate(stages, start=1):
+            est.fit(grid, feature)
+            if progress is not None:
+                progress(done, len(stages), stage)
+    except ValueError as exc:
+        raise InputError(str(exc)) from None
+
+
+class _Boundaries:
+    """Grid segments -> :class:`Segment` s that start and end on trial samples."""
+
+    def __init__(self, t_all: np.ndarray, to_trial: np.ndarray, i0: int, i1: int):
+        self.t_all, self.to_trial, self.i0, self.i1 = t_all, to_trial, i0, i1
+
+    def segments(self, breakpoints: Any, labels: Any,
+                 stats: Callable[[int, int, int], dict[str, float]]) -> list[Segment]:
+        t_all, to_trial, i1 = self.t_all, self.to_trial, self.i1
+        bps = np.asarray(breakpoints)
+        starts = np.r_[0, bps[:-1]]
         out: list[Segment] = []
         # trial indices of the grid boundaries, strictly increasing
-        bounds = [self.index_window_[0]]
-        for b in np.asarray(breakpoints)[:-1]:
+        bounds = [self.i0]
+        for b in bps[:-1]:
             bounds.append(max(int(to_trial[b]), bounds[-1] + 1))
         bounds.append(i1)
         keep = [k for k in range(len(labels)) if bounds[k + 1] > bounds[k] and bounds[k] < i1]
@@ -343,7 +330,7 @@ class TrialSegmenter:
             a_tr = bounds[k]
             b_tr = bounds[keep[j + 1]] if j + 1 < len(keep) else i1
             end_s = t_all[b_tr] if b_tr < i1 else t_all[i1 - 1]
-            ga, gb = int(starts[k]), int(np.asarray(breakpoints)[k])
+            ga, gb = int(starts[k]), int(bps[k])
             out.append(Segment(start_s=float(t_all[a_tr]), end_s=float(end_s),
                                start_index=int(a_tr), end_index=int(b_tr),
                                label=labels[k], stats=stats(ga, gb, k)))
