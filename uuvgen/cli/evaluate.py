@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from uuvgen.cli.common import console, fail, guarded, print_json
+from uuvgen.cli.common import cli_quantity, console, fail, guarded, print_json
 
 HELP = """Score trajectories against a reference (the paper's Tables 4 and 5).
 
@@ -22,6 +22,8 @@ Examples:
   uuvgen evaluate run.h5 --reference trial.h5 --thresholds thresholds.yaml --json -o eval.h5
 
   uuvgen evaluate run.h5 --reference trial.h5 --fail-below 0.88      # exit 4 below 88 %
+
+--from/--to are seconds on the reference's time axis (a number, or with units: "2 min").
 """
 
 FAIL_BELOW_EXIT = 4
@@ -34,8 +36,8 @@ def register(app: typer.Typer) -> None:
         candidates: list[Path] = typer.Argument(..., help="Candidate trajectory artefacts (HDF5)."),
         reference: Path = typer.Option(..., "--reference", "-r",
                                        help="Reference trajectory (e.g. an imported trial)."),
-        t_from: float | None = typer.Option(None, "--from", help="Window start, s."),
-        t_to: float | None = typer.Option(None, "--to", help="Window end, s."),
+        t_from: str | None = typer.Option(None, "--from", help="Window start, s."),
+        t_to: str | None = typer.Option(None, "--to", help="Window end, s."),
         thresholds: Path | None = typer.Option(None, "--thresholds",
                                                help="Thresholds YAML (default: Table 4's)."),
         rates: bool = typer.Option(False, "--rates", help="Also score roll, pitch and yaw rate."),
@@ -48,9 +50,11 @@ def register(app: typer.Typer) -> None:
             None, "--fail-below", help="Exit 4 when any hit rate is below this share (0..1)."),
         as_json: bool = typer.Option(False, "--json", help="Print the results as JSON on stdout."),
         markdown: bool = typer.Option(False, "--markdown", help="Print the tables as Markdown."),
+        quiet: bool = typer.Option(False, "-q", "--quiet", help="Print nothing on success."),
     ) -> None:
         from uuvgen.errors import UsageError
         from uuvgen.evaluate import evaluate
+        from uuvgen.evaluate.tables import render_markdown
         from uuvgen.evaluate.thresholds import DEFAULT, load_thresholds
         from uuvgen.io.artefact import check_output_path, read_trajectory
 
@@ -59,18 +63,14 @@ def register(app: typer.Typer) -> None:
         if fail_below is not None and not 0.0 <= fail_below <= 1.0:
             raise UsageError(f"--fail-below is a share in [0, 1] (got {fail_below:g}); "
                              "e.g. 0.88 for 88 %")
-        labels = list(names) if names else [p.stem for p in candidates]
-        if len(labels) != len(candidates):
-            raise UsageError(f"--name given {len(labels)} times for {len(candidates)} candidates")
-        if len(set(labels)) != len(labels):
-            raise UsageError(f"candidate names must be unique (got {', '.join(labels)}); "
-                             "set them with --name")
+        window = (cli_quantity(t_from, "s", "--from"), cli_quantity(t_to, "s", "--to"))
         if output is not None:
             check_output_path(output, force)
         thr, thr_text = load_thresholds(thresholds) if thresholds is not None else (DEFAULT, None)
         ref = read_trajectory(reference)
         cands = [read_trajectory(p) for p in candidates]
-        result = evaluate(ref, cands, labels, (t_from, t_to), thr, rates,
+        labels = list(names) if names else [p.stem for p in candidates]
+        result = evaluate(ref, cands, labels, window, thr, rates,
                           reference_source=str(reference), sources=[str(p) for p in candidates])
         summary = result.to_dict()
         if output is not None:
@@ -81,12 +81,14 @@ def register(app: typer.Typer) -> None:
                              thr.as_si(), attrs=attrs, force=force)
         if as_json:
             print_json(summary)
+        elif quiet:
+            pass
         elif markdown:
             typer.echo(render_markdown(summary))
         else:
             _print_rich(summary)
-        err = console(stderr=True)
-        if not as_json:
+        if not (as_json or quiet):
+            err = console(stderr=True)
             for note in summary["notes"]:
                 err.print(f"note: {note}")
         if fail_below is not None:
@@ -97,90 +99,25 @@ def register(app: typer.Typer) -> None:
                 fail(f"hit rate below {fail_below:.1%}: {shown}{more}", FAIL_BELOW_EXIT)
 
 
-# ---------------------------------------------------------------------------- rendering
-
-
-def _label(key: str) -> str:
-    from uuvgen.evaluate.metrics import PARAMETERS
-
-    p = PARAMETERS[key]
-    return f"{p.label} ({p.unit})"
-
-
-def _num(x: float) -> str:
-    return f"{x:.4g}" if abs(x) < 1e4 else f"{x:.0f}"
-
-
-def table4_rows(summary: dict) -> tuple[list[str], list[list[str]]]:
-    """Header and rows of the Table 4 layout: parameter, threshold, then per candidate hit
-    rate and RMSE."""
-    cands = summary["candidates"]
-    header = ["parameter", "threshold"]
-    for c in cands:
-        header += [f"{c['name']} hit rate", f"{c['name']} RMSE"]
-    rows = []
-    for key, m0 in cands[0]["metrics"].items():
-        row = [_label(key), _num(m0["threshold"])]
-        for c in cands:
-            m = c["metrics"][key]
-            row += [f"{100 * m['hit_rate']:.1f}%", _num(m["rmse"])]
-        rows.append(row)
-    return header, rows
-
-
-def table5_rows(summary: dict) -> tuple[list[str], list[list[str]]]:
-    """Header and rows of the Table 5 layout, one block per (first, other) pair."""
-    from uuvgen.evaluate.metrics import PARAMETERS
-
-    header = ["over", "category", "parameter", "reliability improvement", "accuracy improvement"]
-    rows = []
-    for imp in summary["improvement"]:
-        for key, r in imp.items():
-            if key in ("candidate", "over"):
-                continue
-            acc = "n/a" if r["accuracy"] is None else f"{100 * r['accuracy']:.1f}%"
-            p = PARAMETERS[key]
-            rows.append([imp["over"], p.category, p.label, f"{r['reliability_pp']:.1f} pp", acc])
-    return header, rows
-
-
-def _caption(summary: dict) -> str:
-    w = summary["window_s"]
-    return (f"reference {summary['reference']}, window [{w[0]:g}, {w[1]:g}] s, "
-            f"{summary['samples']} samples")
-
-
-def render_markdown(summary: dict) -> str:
-    def md(header, rows):
-        lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-        lines += ["| " + " | ".join(r) + " |" for r in rows]
-        return "\n".join(lines)
-
-    out = [f"Table 4: thresholds and results ({_caption(summary)})", "", md(*table4_rows(summary))]
-    if summary["improvement"]:
-        first = summary["improvement"][0]["candidate"]
-        out += ["", f"Table 5: improvement of {first}", "", md(*table5_rows(summary))]
-    return "\n".join(out)
-
-
 def _print_rich(summary: dict) -> None:
     from rich.table import Table
 
+    from uuvgen.evaluate.tables import caption, improved_candidate, table4_rows, table5_rows
+
     con = console()
     header, rows = table4_rows(summary)
-    t = Table(title="Thresholds and results (Table 4)", caption=_caption(summary))
+    t = Table(title="Thresholds and results (Table 4)", caption=caption(summary))
     for i, h in enumerate(header):
         t.add_column(h, justify="left" if i == 0 else "right")
     for r in rows:
         t.add_row(*r)
     con.print(t)
-    if summary["improvement"]:
+    first = improved_candidate(summary)
+    if first is not None:
         header, rows = table5_rows(summary)
-        first = summary["improvement"][0]["candidate"]
         t = Table(title=f"Improvement of {first} (Table 5)")
         for i, h in enumerate(header):
             t.add_column(h, justify="left" if i < 3 else "right")
         for r in rows:
             t.add_row(*r)
         con.print(t)
-

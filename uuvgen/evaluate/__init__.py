@@ -3,7 +3,8 @@
 ``evaluate(reference, candidates, ...)`` aligns every candidate onto the reference's samples
 inside the window (``align``), computes the per-sample errors, hit rates and RMSEs
 (``metrics``) and, with two or more candidates, the improvement of the first over each of
-the others. Estimator-free and pure: trajectories in, an ``EvaluationResult`` out.
+the others. Estimator-free and pure: trajectories in, an ``EvaluationResult`` out;
+``tables`` renders its summary as the paper's Tables 4 and 5.
 """
 
 from __future__ import annotations
@@ -84,6 +85,12 @@ class EvaluationResult:
     def to_json(self, indent: int | None = 2) -> str:
         return json.dumps(self.to_dict(), indent=indent)
 
+    def to_markdown(self) -> str:
+        """Tables 4 and 5 as Markdown (``uuvgen.evaluate.tables``)."""
+        from uuvgen.evaluate.tables import render_markdown
+
+        return render_markdown(self.to_dict())
+
 
 def _rates_of(traj: Trajectory, label: str, notes: list[str]) -> np.ndarray:
     if traj.nav.rate_b is not None:
@@ -110,29 +117,27 @@ def evaluate(
     labels (file names) carried into the JSON summary.
     """
     if not candidates:
-        raise ValueError("evaluate needs at least one candidate")
+        raise UsageError("evaluate needs at least one candidate")
     names = list(names) if names is not None else [f"candidate{i + 1}"
                                                    for i in range(len(candidates))]
     if len(names) != len(candidates):
         raise UsageError(f"{len(names)} names for {len(candidates)} candidates")
     if len(set(names)) != len(names):
-        raise UsageError(f"candidate names must be unique (got {', '.join(names)}); "
-                         "set them with --name")
+        raise UsageError(f"candidate names must be unique (got {', '.join(names)})")
     thresholds = thresholds or DEFAULT
     ref_label = reference_source or "reference"
     labels = [s or n for s, n in zip(sources or [None] * len(names), names, strict=True)]
-    align.check_times(reference.nav.t, ref_label)
+    reference.nav.check_times(ref_label)
     for c, label in zip(candidates, labels, strict=True):
-        align.check_times(c.nav.t, label)
+        c.nav.check_times(label)
 
     t0, t1 = window if window is not None else (None, None)
     w = align.window(reference.nav.t, [c.nav.t for c in candidates], labels, t0, t1)
     notes: list[str] = []
-    mask = align.reference_mask(reference.nav.t, w)
     parameters = TABLE4 + (RATES if rates else ())
 
     ref_rates = _rates_of(reference, f"reference {ref_label}", notes) if rates else None
-    ref = align.take(reference.nav, mask, ref_rates)
+    ref = align.take(reference.nav, w, ref_rates, what=f"reference {ref_label}")
     errors, scores = [], []
     for c, label in zip(candidates, labels, strict=True):
         c_rates = _rates_of(c, f"candidate {label}", notes) if rates else None

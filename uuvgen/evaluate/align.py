@@ -11,50 +11,29 @@
   central differences (``numpy.gradient``) of the unwrapped angles, then the exact ZYX
   relation (Eq. 13) ``p = phi' - psi' sin(theta)``, ``q = theta' cos(phi) + psi' sin(phi)
   cos(theta)``, ``r = -theta' sin(phi) + psi' cos(phi) cos(theta)``.
+
+Aligned samples are :class:`uuvgen.data.Nav` s (no ``vel_b``); time axes are checked by
+``uuvgen.data.check_times`` and windows cut by ``uuvgen.data.time_window``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from uuvgen.data import Nav
-from uuvgen.errors import InputError, UsageError
-
-
-@dataclass
-class Aligned:
-    """The compared channels at the reference times ``t`` (SI; heading in [0, 2 pi))."""
-
-    t: np.ndarray
-    lat: np.ndarray
-    lon: np.ndarray
-    depth: np.ndarray
-    att: np.ndarray
-    vel_n: np.ndarray
-    rate_b: np.ndarray | None
-
-
-def check_times(t: np.ndarray, name: str) -> None:
-    t = np.asarray(t)
-    if t.ndim != 1 or len(t) < 2:
-        raise InputError(f"{name}: needs at least 2 samples")
-    if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
-        raise InputError(f"{name}: /nav/t is not strictly increasing")
+from uuvgen.data import Nav, check_window, time_window
+from uuvgen.errors import UsageError
 
 
 def window(ref_t: np.ndarray, cand_ts: list[np.ndarray], names: list[str],
            t0: float | None = None, t1: float | None = None) -> tuple[float, float]:
     """The evaluation window: the overlap of all spans, narrowed by ``t0``/``t1``."""
+    check_window(t0, t1)
     lo = max([float(ref_t[0])] + [float(t[0]) for t in cand_ts])
     hi = min([float(ref_t[-1])] + [float(t[-1]) for t in cand_ts])
     if lo >= hi:
         spans = ", ".join(f"{n} [{t[0]:g}, {t[-1]:g}] s" for n, t in zip(names, cand_ts,
                                                                          strict=True))
         raise UsageError(f"no time overlap: reference [{ref_t[0]:g}, {ref_t[-1]:g}] s, {spans}")
-    if t0 is not None and t1 is not None and t0 >= t1:
-        raise UsageError(f"--from {t0:g} s must be before --to {t1:g} s")
     w0 = lo if t0 is None else max(lo, float(t0))
     w1 = hi if t1 is None else min(hi, float(t1))
     if w0 >= w1:
@@ -86,16 +65,17 @@ def _interp_angle(t: np.ndarray, tp: np.ndarray, a: np.ndarray) -> np.ndarray:
     return np.where(frac == 0.0, a[i0], a[i0] + frac * step)
 
 
-def take(nav: Nav, mask: np.ndarray, rate_b: np.ndarray | None) -> Aligned:
-    """The reference's own samples under ``mask``."""
-    return Aligned(
-        t=nav.t[mask], lat=nav.lat[mask], lon=nav.lon[mask], depth=nav.depth[mask],
-        att=nav.att[mask], vel_n=nav.vel_n[mask],
-        rate_b=None if rate_b is None else rate_b[mask],
-    )
+def take(nav: Nav, w: tuple[float, float], rate_b: np.ndarray | None,
+         what: str = "reference") -> Nav:
+    """The reference's own samples inside the window ``w`` (bounds included exactly),
+    with ``rate_b`` (the logged or derived body rates, or None)."""
+    i0, i1 = time_window(nav.t, w[0], w[1], what=what, min_samples=1, clip=True, rtol=0.0)
+    return Nav(t=nav.t[i0:i1], lat=nav.lat[i0:i1], lon=nav.lon[i0:i1],
+               depth=nav.depth[i0:i1], att=nav.att[i0:i1], vel_n=nav.vel_n[i0:i1],
+               rate_b=None if rate_b is None else rate_b[i0:i1])
 
 
-def resample(nav: Nav, t: np.ndarray, rate_b: np.ndarray | None) -> Aligned:
+def resample(nav: Nav, t: np.ndarray, rate_b: np.ndarray | None) -> Nav:
     """``nav`` linearly interpolated onto ``t`` (inside its span), angles unwrapped first."""
     tp = nav.t
     att = np.column_stack([_interp_angle(t, tp, nav.att[:, j]) for j in range(3)])
@@ -104,14 +84,5 @@ def resample(nav: Nav, t: np.ndarray, rate_b: np.ndarray | None) -> Aligned:
     rates = None
     if rate_b is not None:
         rates = np.column_stack([np.interp(t, tp, rate_b[:, j]) for j in range(3)])
-    return Aligned(
-        t=t, lat=np.interp(t, tp, nav.lat), lon=_interp_angle(t, tp, nav.lon),
-        depth=np.interp(t, tp, nav.depth), att=att, vel_n=vel, rate_b=rates,
-    )
-
-
-def reference_mask(t: np.ndarray, w: tuple[float, float]) -> np.ndarray:
-    mask = (t >= w[0]) & (t <= w[1])
-    if mask.sum() < 1:
-        raise UsageError(f"no reference sample inside the window [{w[0]:g}, {w[1]:g}] s")
-    return mask
+    return Nav(t=t, lat=np.interp(t, tp, nav.lat), lon=_interp_angle(t, tp, nav.lon),
+               depth=np.interp(t, tp, nav.depth), att=att, vel_n=vel, rate_b=rates)

@@ -102,7 +102,7 @@ def horizontal_distance(lat1, lon1, lat2, lon2) -> np.ndarray:
 
 
 def errors(ref, cand, parameters) -> dict[str, np.ndarray]:
-    """Per-sample errors (SI) of aligned ``cand`` against ``ref`` (``align.Aligned``)."""
+    """Per-sample errors (SI) of aligned ``cand`` against ``ref`` (``uuvgen.data.Nav`` s on the same times)."""
     out: dict[str, np.ndarray] = {}
     for key in parameters:
         if key in ("heading", "roll", "pitch"):
