@@ -7,6 +7,7 @@ from pathlib import Path
 import typer
 
 from uuvgen.cli.common import cli_quantity, console, guarded, print_json, show_progress
+from uuvgen.cli.flags import option
 
 HELP = """Export a trajectory into the formats INS and SLAM tools read.
 
@@ -55,14 +56,12 @@ def register(app: typer.Typer) -> None:
         quiet: bool = typer.Option(False, "-q", "--quiet", help="Print nothing on success."),
     ) -> None:
         from uuvgen.io.artefact import read_trajectory
-        from uuvgen.io.export import check_export_path, export, get_format
+        from uuvgen.io.export import check_export_path, export, get_format, resolve_frame
 
-        spec = get_format(fmt.lower())
-        if frame is not None and frame.lower() not in spec.frames:
-            from uuvgen.errors import UsageError
-
-            raise UsageError(f"--frame: format {spec.name} is written in "
-                             f"{' or '.join(spec.frames)} (got {frame!r})")
+        with option("--format"):
+            spec = get_format(fmt.lower())
+        with option("--frame"):
+            frame = resolve_frame(spec, frame)  # fail before reading the artefact
         check_export_path(output, spec.layout, force)
         t0, t1 = cli_quantity(t_from, "s", "--from"), cli_quantity(t_to, "s", "--to")
         if spec.name == "rosbag":

@@ -96,7 +96,7 @@ def imu_errors(traj) -> tuple[np.ndarray, np.ndarray, float]:
     imu = traj.imu
     if imu is None:
         raise InputError("the trajectory has no /imu group: no Allan deviation to plot")
-    dt = float(traj.attrs.get("dt", np.median(np.diff(imu.t))))
+    dt = traj.dt
     eg = np.asarray(imu.dtheta) - np.asarray(imu.dtheta_true)
     ea = np.asarray(imu.dv) - np.asarray(imu.dv_true)
     if not (np.any(eg) or np.any(ea)):
@@ -113,7 +113,7 @@ def plot_allan(traj, path: str | os.PathLike, *, spec=None, title: str | None = 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from uuvgen.io.export import imu_spec
+    from uuvgen.io.export.common import imu_spec
 
     eg, ea, dt = imu_errors(traj)
     spec = spec if spec is not None else imu_spec(traj)

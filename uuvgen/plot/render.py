@@ -149,7 +149,7 @@ def render(path: str | os.PathLike, out: str | os.PathLike, kind: str | None = N
         else:
             from uuvgen.plot.trajectory import plot_trajectory
 
-            name = title or traj.attrs.get("mission_name") or path.stem
+            name = title or traj.mission_name or path.stem
             plot_trajectory(traj, out, "all" if k == "trajectory" else k, title=str(name),
                             fmt=f, dpi=dpi)
         return {"kind": k, "artefact": artefact}

@@ -12,9 +12,10 @@ Input signals, from a :class:`uuvgen.data.Trajectory`:
 A log sampled irregularly is first resampled onto a uniform grid at its median interval
 (linear interpolation; the GPR's shared kernel needs one time base). Boundaries found on
 the grid are mapped back to the first trial sample at or after them, so every segment
-starts and ends on a trial sample. NaN gaps are bridged by linear interpolation (``uuvgen.data.bridge_gaps``). A resampled
-grid may hold at most ``MAX_GRID_GROWTH`` times the samples: a long gap or a glitched
-time stamp is refused (:func:`uniform_grid`), not filled with invented samples.
+starts and ends on a trial sample. NaN gaps are bridged by linear interpolation
+(``uuvgen.data.bridge_gaps``). A resampled grid may hold at most ``MAX_GRID_GROWTH``
+times the samples: a long gap or a glitched time stamp is refused (:func:`uniform_grid`),
+not filled with invented samples.
 """
 
 from __future__ import annotations

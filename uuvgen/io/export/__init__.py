@@ -19,17 +19,18 @@ format      layout    what                                                      
                       REP-103/105/145 (``map``/``base_link``, or ``_ned``/``_frd``)
 =========== ========= ============================================================= =======
 
-:func:`export` windows the trajectory (``t_from``/``t_to``), checks the output, and writes
+:func:`export` windows the trajectory (``t_from``/``t_to``, :meth:`uuvgen.data.Trajectory.window`),
+checks the output, and writes
 atomically: a temporary file or directory beside the target, renamed when complete. A
 directory is only replaced (``force``) when it is a previous export (it holds the
-``uuvgen-export.json`` marker, or is a ROS 2 bag).
+``uuvgen-export.json`` marker, or is a ROS 2 bag). What the format modules share (the
+marker, provenance, the IMU spec) is in ``common``, which they import at top level.
 """
 
 from __future__ import annotations
 
 import contextlib
 import importlib
-import json
 import os
 import shutil
 import tempfile
@@ -38,12 +39,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from uuvgen.data import Commands, ImuData, Nav, Trajectory
+from uuvgen.data import Trajectory
 from uuvgen.errors import InputError, UsageError
+from uuvgen.io.export.common import MARKER, imu_spec, provenance, write_marker
 
-MARKER = "uuvgen-export.json"
+__all__ = ["FORMATS", "MARKER", "ExportFormat", "ExportResult", "check_export_path", "export",
+           "get_format", "imu_spec", "provenance", "read", "resolve_frame", "window",
+           "write_marker"]
+
 
 
 @dataclass(frozen=True)
@@ -101,7 +104,7 @@ def get_format(name: str) -> ExportFormat:
     try:
         return FORMATS[name]
     except KeyError:
-        raise UsageError(f"--format: unknown format {name!r}; expected one of "
+        raise UsageError(f"unknown format {name!r}; expected one of "
                          f"{', '.join(FORMATS)}") from None
 
 
@@ -109,78 +112,25 @@ def get_format(name: str) -> ExportFormat:
 # Windowing
 # --------------------------------------------------------------------------------------
 def window(traj: Trajectory, t_from: float | None = None, t_to: float | None = None) -> Trajectory:
-    """The part of ``traj`` inside [t_from, t_to] (s, on the artefact's time axis).
-
-    Truth samples with t_from <= t <= t_to are kept; an IMU sample is kept when its whole
-    interval (t - dt, t] lies between the first and last kept truth samples, so an INS
-    started from the first exported state integrates exactly the exported increments.
-    Commands keep the rows in force during the window (the first one re-timed to its start).
-    """
-    nav = traj.nav
-    t = np.asarray(nav.t, float)
-    if t_from is not None and t_to is not None and not t_from < t_to:
-        raise UsageError(f"--from {t_from:g} s must be before --to {t_to:g} s")
-    if t_from is None and t_to is None:
-        return traj
-    lo = t[0] if t_from is None else float(t_from)
-    hi = t[-1] if t_to is None else float(t_to)
-    mask = (t >= lo) & (t <= hi)
-    if mask.sum() < 2:
-        raise UsageError(f"window [{lo:g}, {hi:g}] s holds fewer than two samples of the "
-                         f"trajectory's [{t[0]:g}, {t[-1]:g}] s")
-    new_nav = Nav(**{k: (None if getattr(nav, k) is None else getattr(nav, k)[mask])
-                     for k in ("t", "lat", "lon", "depth", "att", "vel_n", "vel_b", "rate_b")})
-    t0, t1 = float(new_nav.t[0]), float(new_nav.t[-1])
-    imu = None
-    if traj.imu is not None:
-        ti = np.asarray(traj.imu.t, float)
-        dt = float(traj.attrs.get("dt", np.median(np.diff(ti)) if len(ti) > 1 else 0.0))
-        tol = 1e-9 * max(1.0, abs(t1))
-        m = (ti - dt >= t0 - tol) & (ti <= t1 + tol)
-        imu = ImuData(**{k: getattr(traj.imu, k)[m] for k in (
-            "t", "gyro", "accel", "gyro_true", "accel_true", "dtheta", "dv", "dtheta_true",
-            "dv_true")})
-    cmd = None
-    if traj.commands is not None:
-        tc = np.asarray(traj.commands.t, float)
-        nxt = np.r_[tc[1:], np.inf]
-        m = (nxt > t0) & (tc <= t1)
-        if m.any():
-            vals = {k: (None if getattr(traj.commands, k) is None else getattr(traj.commands, k)[m])
-                    for k in ("t", "speed", "rudder", "stern", "yaw_rate", "pitch")}
-            vals["t"] = np.maximum(vals["t"], t0)
-            cmd = Commands(**vals)
-    attrs = dict(traj.attrs)
-    attrs["export_window_s"] = [t0, t1]
-    return Trajectory(nav=new_nav, imu=imu, commands=cmd, attrs=attrs)
+    """The part of ``traj`` inside [t_from, t_to] (s, on the artefact's time axis):
+    :meth:`uuvgen.data.Trajectory.window`, with the window recorded in
+    ``attrs["export_window_s"]``; ``traj`` itself when both are None."""
+    part = traj.window(t_from, t_to)
+    if part is not traj:
+        part.attrs["export_window_s"] = [float(part.nav.t[0]), float(part.nav.t[-1])]
+    return part
 
 
-def imu_dt(traj: Trajectory) -> float:
-    """The IMU interval (s): the ``dt`` attribute, else the median spacing of /imu/t."""
-    if "dt" in traj.attrs:
-        return float(traj.attrs["dt"])
-    if traj.imu is not None and len(traj.imu.t) > 1:
-        return float(np.median(np.diff(traj.imu.t)))
-    return float(np.median(np.diff(traj.nav.t)))
-
-
-def imu_spec(traj: Trajectory):
-    """The IMU error spec of a generated trajectory (its ``imu_yaml``), or None."""
-    text = traj.attrs.get("imu_yaml")
-    if not isinstance(text, str) or text.startswith("none"):
-        return None
-    import yaml
-
-    from uuvgen.config.imu import ImuSpec
-    from uuvgen.config.loader import validate
-
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError:
-        return None
-    if not isinstance(data, dict):
-        return None
-    return validate(ImuSpec, data, "imu_yaml attribute")
+def resolve_frame(spec: ExportFormat, frame: str | None) -> str:
+    """The world frame to write ``spec`` in: ``frame`` (case-insensitive) when the format
+    accepts it, the format's default when None."""
+    if frame is None:
+        return spec.frames[0]
+    f = frame.lower()
+    if f not in spec.frames:
+        raise UsageError(f"format {spec.name} is written in {' or '.join(spec.frames)} "
+                         f"frames (got frame {frame!r})")
+    return f
 
 
 # --------------------------------------------------------------------------------------
@@ -254,35 +204,6 @@ def atomic_dir(path: str | os.PathLike) -> Iterator[Path]:
         shutil.rmtree(work, ignore_errors=True)
 
 
-def write_marker(directory: Path, info: dict[str, Any]) -> str:
-    """Write the ``uuvgen-export.json`` marker (format, source, frames, origin, window)."""
-    from uuvgen import __version__
-
-    body = {"uuvgen_version": __version__, **info}
-    (directory / MARKER).write_text(json.dumps(body, indent=2, default=_json_default) + "\n")
-    return MARKER
-
-
-def _json_default(o: Any) -> Any:
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    return str(o)
-
-
-def provenance(traj: Trajectory, source: str | None) -> dict[str, Any]:
-    """The artefact identity an export records (file, kind, versions, seed, mission)."""
-    keys = ("kind", "uuvgen_version", "created", "mission_name", "model", "seed", "rate_hz",
-            "gravity_model", "gravity_constant", "earth_rate", "source_file")
-    out: dict[str, Any] = {"source": source}
-    for k in keys:
-        if k in traj.attrs:
-            v = traj.attrs[k]
-            out[k] = v.item() if isinstance(v, np.generic) else v
-    return out
-
-
 # --------------------------------------------------------------------------------------
 # The entry point
 # --------------------------------------------------------------------------------------
@@ -297,12 +218,7 @@ def export(traj: Trajectory, fmt: str, path: str | os.PathLike, *, t_from: float
     is called by the slow writers (rosbag).
     """
     spec = get_format(fmt)
-    if frame is None:
-        frame = spec.frames[0]
-    frame = frame.lower()
-    if frame not in spec.frames:
-        raise UsageError(f"--frame: format {fmt} is written in {' or '.join(spec.frames)} "
-                         f"(got {frame!r})")
+    frame = resolve_frame(spec, frame)
     if len(traj.nav.t) < 2:
         raise InputError("the trajectory has fewer than two samples")
     module = spec.load()

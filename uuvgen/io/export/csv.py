@@ -30,6 +30,7 @@ import numpy as np
 
 from uuvgen.data import Commands, ImuData, Nav, Trajectory
 from uuvgen.errors import InputError
+from uuvgen.io.export.common import MARKER, provenance, write_marker
 
 TRUTH_FILE, IMU_FILE, COMMANDS_FILE = "truth.csv", "imu.csv", "commands.csv"
 
@@ -94,7 +95,6 @@ def _write_table(path: Path, headers: list[str], data: np.ndarray, block: int = 
 def write(traj: Trajectory, path: Path, *, frame: str = "ned", source: str | None = None,
           progress=None) -> dict:
     """Write the CSV directory at ``path`` (created here)."""
-    from uuvgen.io.export import imu_dt, provenance, write_marker
 
     path.mkdir()
     files, counts = [], {}
@@ -117,7 +117,7 @@ def write(traj: Trajectory, path: Path, *, frame: str = "ned", source: str | Non
         "format": "csv", "frames": {"navigation": "NED", "body": "FRD (x forward, y starboard, "
                                                                   "z down)"},
         "angles": "degrees; heading clockwise from north in [0, 360)",
-        "imu_dt_s": imu_dt(traj) if traj.imu is not None else None,
+        "imu_dt_s": traj.dt if traj.imu is not None else None,
         "window_s": [float(traj.nav.t[0]), float(traj.nav.t[-1])],
         "provenance": provenance(traj, source)}))
     return {"files": files, "counts": counts, "notes": notes}
@@ -155,7 +155,6 @@ def read(path: Path) -> Trajectory:
     """Read a CSV export back (uuvgen frames, SI); increments are rate x dt."""
     import json
 
-    from uuvgen.io.export import MARKER
 
     meta = json.loads((path / MARKER).read_text()) if (path / MARKER).is_file() else {}
     nav = Nav(**_fields(read_table(path / TRUTH_FILE), TRUTH_COLUMNS))

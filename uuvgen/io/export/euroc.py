@@ -34,6 +34,7 @@ import numpy as np
 
 from uuvgen.data import ImuData, Nav, Trajectory
 from uuvgen.io.export import frames
+from uuvgen.io.export.common import MARKER, imu_spec, provenance, write_marker
 
 IMU_HEADER = ("#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
               "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]")
@@ -72,7 +73,6 @@ def _matrix_yaml(m: np.ndarray) -> str:
 def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | None = None,
           progress=None) -> dict:
     """Write the EuRoC directory at ``path`` (created here)."""
-    from uuvgen.io.export import imu_dt, imu_spec, provenance, write_marker
 
     nav = traj.nav
     lf = frames.local_frame_for(nav, "enu")
@@ -119,7 +119,7 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
         (path / IMU_CSV).write_text(IMU_HEADER + "\n" + _rows(to_ns(imu.t), np.column_stack([w, a])))
         files.append(str(IMU_CSV))
         counts["imu"] = len(imu.t)
-        dt = imu_dt(traj)
+        dt = traj.dt
         noise = {"gyroscope_noise_density": 0.0, "gyroscope_random_walk": 0.0,
                  "accelerometer_noise_density": 0.0, "accelerometer_random_walk": 0.0}
         if spec is not None:
@@ -140,7 +140,7 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
     files.append(write_marker(path, {
         "format": "euroc", "frames": {"R": "ENU tangent plane at the origin", "S": "FLU body"},
         "origin": origin, "window_s": [float(nav.t[0]), float(nav.t[-1])],
-        "imu_dt_s": imu_dt(traj) if traj.imu is not None else None,
+        "imu_dt_s": traj.dt if traj.imu is not None else None,
         "provenance": provenance(traj, source)}))
     return {"files": files, "counts": counts, "notes": notes, "origin": origin}
 
@@ -148,7 +148,6 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
 def _origin(path: Path) -> frames.LocalFrame:
     import json
 
-    from uuvgen.io.export import MARKER
 
     return frames.local_frame_from(json.loads((path / MARKER).read_text())["origin"], "enu")
 
@@ -158,7 +157,6 @@ def read(path: Path) -> Trajectory:
     position, attitude and velocity; the IMU's measured rates (increments = rate x dt)."""
     import json
 
-    from uuvgen.io.export import MARKER
 
     lf = _origin(path)
     t = from_ns(np.loadtxt(path / GT_CSV, delimiter=",", skiprows=1, usecols=0, dtype=np.int64,

@@ -37,6 +37,7 @@ import numpy as np
 from uuvgen.data import ImuData, Nav, Trajectory
 from uuvgen.errors import InputError
 from uuvgen.io.export import frames
+from uuvgen.io.export.common import provenance
 
 
 def avp_matrix(nav: Nav) -> np.ndarray:
@@ -57,7 +58,6 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
     """Write the ``.mat`` file at ``path``."""
     from scipy.io import savemat
 
-    from uuvgen.io.export import imu_dt, provenance
 
     avp = avp_matrix(traj.nav)
     out = {"avp": avp, "avp0": avp[0, :9].reshape(9, 1), "t0": float(avp[0, 9])}
@@ -67,7 +67,7 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
         imu = traj.imu
         out["imu"] = imu_matrix(imu.t, imu.dtheta, imu.dv)
         out["imu_true"] = imu_matrix(imu.t, imu.dtheta_true, imu.dv_true)
-        out["ts"] = imu_dt(traj)
+        out["ts"] = traj.dt
         counts["imu"] = len(imu.t)
     else:
         notes.append("the artefact has no /imu group: avp only")
@@ -76,9 +76,9 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
         "format": "uuvgen PSINS export",
         "navigation_frame": "ENU", "body_frame": "RFU (x right, y forward, z up)",
         "attitude": "[pitch roll yaw], C_b^n = Rz(yaw) Rx(pitch) Ry(roll), yaw CCW from north",
-        "gravity_model": str(traj.attrs.get("gravity_model", "unknown")),
-        "gravity_constant": float(traj.attrs.get("gravity_constant", np.nan)),
-        "earth_rate": float(traj.attrs.get("earth_rate", np.nan)),
+        "gravity_model": traj.gravity_model or "unknown",
+        "gravity_constant": _or_nan(traj.gravity_constant),
+        "earth_rate": _or_nan(traj.earth_rate),
         "ellipsoid": "WGS84 a = 6378137 m, f = 1/298.257223563",
         "source": str(source or ""),
         "provenance": {k: ("" if v is None else v) for k, v in prov.items()},
@@ -113,3 +113,7 @@ def read(path: Path) -> Trajectory:
                       dtheta=frd(meas[:, 0:3]), dv=frd(meas[:, 3:6]),
                       dtheta_true=frd(true[:, 0:3]), dv_true=frd(true[:, 3:6]))
     return Trajectory(nav=nav, imu=imu, attrs={"export_format": "psins"})
+
+
+def _or_nan(x: float | None) -> float:
+    return float("nan") if x is None else float(x)

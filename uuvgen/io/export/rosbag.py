@@ -39,6 +39,7 @@ import numpy as np
 from uuvgen.data import ImuData, Nav, Trajectory
 from uuvgen.errors import InputError, UsageError
 from uuvgen.io.export import frames
+from uuvgen.io.export.common import imu_spec
 
 IMU_TOPIC = "/imu/data_raw"
 ODOM_TOPIC = "/ground_truth/odom"
@@ -79,7 +80,6 @@ def _stamp(ts, ns: int):
 def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | None = None,
           progress=None) -> dict:
     """Write the bag directory at ``path`` (created by the writer)."""
-    from uuvgen.io.export import imu_dt, imu_spec
     from uuvgen.io.export.euroc import to_ns
     from uuvgen.nav import earth
 
@@ -119,7 +119,7 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
         ns_imu = to_ns(imu.t)
         imu_rows = len(imu.t)
         spec = imu_spec(traj)
-        dt = imu_dt(traj)
+        dt = traj.dt
         cov_w = np.zeros(9)
         cov_a = np.zeros(9)
         if spec is not None:
