@@ -166,8 +166,6 @@ def test_thin_keeps_the_envelope():
 
 
 def test_segments_dispatch(work):
-    pytest.importorskip("uuvgen.segment")
-    pytest.importorskip("uuvgen.plot.segments")
     from uuvgen.io.artefact import read_trajectory
     from uuvgen.io.segments import trial_identity, write_segments
     from uuvgen.io.trial_csv import read_trial_csv
@@ -196,10 +194,8 @@ def test_identification_artefact_dispatches_to_figure_7(work):
     no fits in it is refused with a one-line error, not drawn empty."""
     from uuvgen.errors import UuvgenError
     from uuvgen.io.artefact import create_artefact
-    from uuvgen.plot.render import _hook, render
+    from uuvgen.plot.render import render
 
-    mod = _hook("identify")
-    assert mod is not None and hasattr(mod, "plot_artefact")
     path = work / "ident-empty.h5"
     with create_artefact(path, "identification", {}, force=True):
         pass

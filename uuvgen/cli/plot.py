@@ -7,6 +7,7 @@ from pathlib import Path
 import typer
 
 from uuvgen.cli.common import guarded, print_json
+from uuvgen.cli.flags import option
 
 HELP = """Draw the standard figures of an artefact into an image.
 
@@ -62,7 +63,8 @@ def register(app: typer.Typer) -> None:
             raise UsageError(f"--dpi: expected 10..1200 (got {dpi})")
         out = check_output_path(output, force)
         fmt = image_format(out, None)
-        resolve_kind(kind, artefact_kind(artefact), artefact)  # fail before drawing anything
+        with option("--kind"):
+            resolve_kind(kind, artefact_kind(artefact), artefact)  # fail before drawing anything
         from uuvgen.io.export import publish
 
         with atomic_path(out) as tmp:

@@ -15,15 +15,12 @@ segments            ``segments``/``fig4``/``fig5`` Figures 4 and 5 (``uuvgen.plo
 identification      ``identification``/``fig7`` Figure 7 (``uuvgen.plot.identify``)
 =================== ==================== ==============================================
 
-Figures drawn by other modules: a module ``uuvgen.plot.<name>`` that defines
-``plot_artefact(path, out, *, fmt, dpi, title) -> Path`` is called for its kind
-(``segments``, ``identify``). For ``segments`` without such a hook, the signals of
-``uuvgen.plot.segments.plot_segments`` are rebuilt here from the segments' source trial.
+Each kind is drawn by its module: ``uuvgen.plot.trajectory``, ``allan``, ``evaluation``,
+``segments`` (its signals rebuilt here from the segments' source trial) and ``identify``.
 """
 
 from __future__ import annotations
 
-import importlib
 import os
 from pathlib import Path
 
@@ -57,11 +54,11 @@ def resolve_kind(kind: str | None, artefact: str, path) -> str:
         return KINDS[artefact][0]
     k = ALIASES.get(kind.lower(), kind.lower())
     if k not in ALL_KINDS:
-        raise UsageError(f"--kind: unknown figure {kind!r}; expected one of "
+        raise UsageError(f"unknown figure {kind!r}; expected one of "
                          f"{', '.join(('auto',) + ALL_KINDS)}")
     if k not in KINDS[artefact]:
         owner = next(a for a, ks in KINDS.items() if k in ks)
-        raise UsageError(f"plot: --kind {k} needs {_a(owner)} artefact; {path} is "
+        raise UsageError(f"figure {k} needs {_a(owner)} artefact; {path} is "
                          f"{_a(artefact)} artefact (its figures: {', '.join(KINDS[artefact])})")
     return k
 
@@ -77,55 +74,35 @@ def image_format(out: Path, fmt: str | None) -> str:
     return f
 
 
-def _hook(module: str):
-    try:
-        mod = importlib.import_module(f"uuvgen.plot.{module}")
-    except ModuleNotFoundError as exc:
-        if exc.name != f"uuvgen.plot.{module}":
-            raise
-        return None
-    return mod
-
-
 def segment_signals(segments, traj) -> dict[str, np.ndarray]:
     """The grid signals ``plot_segments`` draws (t, speed, north, east, depth), rebuilt from
     the trial over the segments' window with the speed source the segmenter used."""
     from uuvgen.plot.trajectory import local_north_east
 
-    nav = traj.nav
-    t = np.asarray(nav.t, float)
     w0, w1 = segments.window_s
-    m = (t >= w0 - 1e-9) & (t <= w1 + 1e-9)
-    if m.sum() < 2:
-        raise InputError("the segments' window does not meet the trial's time span")
+    win = traj.nav.slice(*traj.nav.window_indices(w0, w1, what="trial", clip=True))
     used = (segments.params or {}).get("speed_source_used", "auto")
-    if used in ("u", "auto") and nav.vel_b is not None and np.isfinite(nav.vel_b[m, 0]).mean() >= 0.5:
-        speed = np.asarray(nav.vel_b, float)[m, 0]
-    else:
-        speed = np.linalg.norm(np.asarray(nav.vel_n, float)[m], axis=1)
-    north, east = local_north_east(nav.lat[m], nav.lon[m])
-    return {"t": t[m], "speed": speed, "north": north, "east": east,
-            "depth": np.asarray(nav.depth, float)[m]}
+    speed, _ = win.speed("vel_n" if used == "vel_n" else "auto")
+    north, east = local_north_east(win.lat, win.lon)
+    return {"t": win.t, "speed": speed, "north": north, "east": east,
+            "depth": np.asarray(win.depth, float)}
 
 
 def _plot_segments(path: Path, out: Path, fmt: str, dpi: int, title: str | None,
                    trial: str | None) -> Path:
-    mod = _hook("segments")
-    if mod is None:
-        raise UsageError("plot: kind segments not supported yet (no uuvgen.plot.segments)")
-    if hasattr(mod, "plot_artefact") and trial is None:
-        return mod.plot_artefact(path, out, fmt=fmt, dpi=dpi, title=title)
     from uuvgen.io.artefact import read_trajectory
     from uuvgen.io.segments import read_segments
     from uuvgen.plot.evaluation import resolve
+    from uuvgen.plot.segments import plot_segments
 
     segs = read_segments(path)
     name = trial or segs.source.get("path") or segs.trial
     src = resolve(name, Path(path).parent)
     if src is None:
-        raise InputError(f"plot: the segments' trial {name!r} is not found; pass --trial FILE")
+        raise InputError(f"the segments' trial {name!r} is not found; give the trial file "
+                         "(trial)")
     signals = segment_signals(segs, read_trajectory(src))
-    return mod.plot_segments(segs, signals, out, title=title or str(name), fmt=fmt, dpi=dpi)
+    return plot_segments(segs, signals, out, title=title or str(name), fmt=fmt, dpi=dpi)
 
 
 def render(path: str | os.PathLike, out: str | os.PathLike, kind: str | None = None, *,
@@ -162,8 +139,7 @@ def render(path: str | os.PathLike, out: str | os.PathLike, kind: str | None = N
     if k == "segments":
         _plot_segments(path, out, f, dpi, title, trial)
         return {"kind": k, "artefact": artefact}
-    mod = _hook("identify")
-    if mod is None or not hasattr(mod, "plot_artefact"):
-        raise UsageError("plot: kind identification not supported yet")
-    mod.plot_artefact(path, out, fmt=f, dpi=dpi, title=title)
+    from uuvgen.plot.identify import plot_artefact
+
+    plot_artefact(path, out, fmt=f, dpi=dpi, title=title)
     return {"kind": k, "artefact": artefact}

@@ -112,7 +112,7 @@ def infer_plan(segments: SegmentSet, trajectory, *, name: str | None = None,
     if commands:
         if cmd is None or cmd.rudder is None or cmd.stern is None:
             raise InputError("the trial logs no rudder/stern commands (/commands); "
-                             "drop --commands to plan yaw-rate and pitch targets")
+                             "plan yaw-rate and pitch targets instead (commands=False)")
         t_cmd = np.asarray(cmd.t, float)
 
     yaw_key = "steady_yaw_rate" if yaw_targets == "steady" else "mean_yaw_rate"

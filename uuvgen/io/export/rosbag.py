@@ -53,7 +53,7 @@ def require() -> None:
     try:
         import rosbags  # noqa: F401
     except ImportError:
-        raise UsageError("--format rosbag needs the rosbags library: "
+        raise UsageError("format rosbag needs the rosbags library: "
                          "pip install 'uuvgen[ros]' (or pip install 'rosbags>=0.10')") from None
 
 
@@ -88,7 +88,7 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
     T = ts.types
     nav = traj.nav
     if np.any(np.asarray(nav.t) < 0) or (traj.imu is not None and np.any(traj.imu.t < 0)):
-        raise InputError("rosbag: time stamps must be >= 0 s (shift the window with --from)")
+        raise InputError("rosbag: time stamps must be >= 0 s (start the window at t0 >= 0 s)")
     lf = frames.local_frame_for(nav, frame)
     world_id, body_id = FRAME_IDS[frame]
     origin = lf.describe()
