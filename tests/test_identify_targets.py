@@ -7,13 +7,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import yaml
 from _identify_synth import KNOWN, generated
 
 from uuvgen.config.loader import validate
 from uuvgen.config.units import parse_quantity
 from uuvgen.config.vehicle import Vehicle
 from uuvgen.identify.targets import retarget_plan
-from uuvgen.segment import TrialSegmenter, infer_plan, plan_to_yaml
+from uuvgen.segment import TrialSegmenter, infer_plan, plan_document, plan_to_yaml
+from uuvgen.segment.plan import validated_plan
 
 
 def test_retargeted_plan_recovers_the_commanded_targets(tmp_path):
@@ -24,12 +26,15 @@ def test_retargeted_plan_recovers_the_commanded_targets(tmp_path):
     vehicle = validate(Vehicle, KNOWN, "known")
     plan = infer_plan(TrialSegmenter().fit(trial).segments_, trial)
     fitted = retarget_plan(plan, trial, vehicle)
-    assert [r["duration"] for r in fitted["segments"]] == [r["duration"] for r in plan["segments"]]
+    assert ([r.duration for r in fitted.mission.segments]
+            == [r.duration for r in plan.mission.segments])
+    # the plan's file states its values: written and read back, the same Mission
+    assert validated_plan(yaml.safe_load(plan_to_yaml(fitted))).mission == fitted.mission
     # long segments: the target is the command table's steady yaw rate and pitch
     c = trial.commands
-    t = parse_quantity(plan["start"]["time"], "s")
+    t = plan.mission.start.time
     yaw_err, pitch_err = [], []
-    for row in fitted["segments"]:
+    for row in plan_document(fitted)["segments"]:
         d = parse_quantity(row["duration"], "s")
         k = int(np.searchsorted(c.t, t + d / 2, "right") - 1)
         # inside one command segment, up to the boundaries' few seconds of uncertainty
@@ -66,16 +71,17 @@ def test_retargeted_speed_settings_are_the_commanded_ones(tmp_path):
     settings were all biased by +0.1 m/s."""
     trial = generated(tmp_path)
     vehicle = validate(Vehicle, KNOWN, "known")
-    plan = infer_plan(TrialSegmenter().fit(trial).segments_, trial)
-    for row in plan["segments"]:
+    doc = plan_document(infer_plan(TrialSegmenter().fit(trial).segments_, trial))
+    for row in doc["segments"]:
         if row.get("speed") is not None:
             row["speed"] = f"{parse_quantity(row['speed'], 'm/s') + 0.1:.5f} m/s"
+    plan = validated_plan(doc)
     fitted = retarget_plan(plan, trial, vehicle)
-    assert all("speed" in r for r in fitted["segments"])
+    assert all(seg.speed is not None for seg in fitted.mission.segments)
     c = trial.commands
-    t = parse_quantity(plan["start"]["time"], "s")
+    t = plan.mission.start.time
     err = []
-    for row in fitted["segments"]:
+    for row in plan_document(fitted)["segments"]:
         d = parse_quantity(row["duration"], "s")
         k = int(np.searchsorted(c.t, t + d / 2, "right") - 1)
         inside = c.t[k] <= t + 3 and (k + 1 == len(c.t) or c.t[k + 1] >= t + d - 3)

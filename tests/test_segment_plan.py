@@ -18,7 +18,7 @@ from conftest import DATA, MISSIONS, VEHICLES
 from test_segment_optics import _noisy, read_remus_csv
 
 from uuvgen.errors import InputError
-from uuvgen.segment import TrialSegmenter, infer_plan, plan_durations, plan_to_yaml
+from uuvgen.segment import TrialSegmenter, infer_plan, plan_document, plan_durations, plan_to_yaml
 
 
 @pytest.fixture(scope="module")
@@ -29,11 +29,14 @@ def table3_trial():
     return clean, _noisy(clean, seed=4)
 
 
-def _validate_mission(plan: dict):
+def _validate_mission(plan):
+    """The plan's YAML mapping validated as a Mission: the same Mission the plan holds."""
     from uuvgen.config.loader import validate
     from uuvgen.config.mission import Mission
 
-    return validate(Mission, plan, "plan.yaml")
+    mission = validate(Mission, plan_document(plan), "plan.yaml")
+    assert mission == plan.mission
+    return mission
 
 
 def test_plan_round_trips_through_yaml_and_the_mission_schema(table3_trial):
@@ -43,11 +46,11 @@ def test_plan_round_trips_through_yaml_and_the_mission_schema(table3_trial):
     text = plan_to_yaml(plan, header="inferred\nsecond line")
     assert text.startswith("# inferred\n# second line\n")
     back = yaml.safe_load(text)
-    assert back == plan
+    assert back == plan_document(plan)
     assert list(back) == ["schema_version", "name", "rate", "seed", "start", "segments"]
     assert "vehicle" not in back and back["rate"] == "1 Hz" and back["seed"] == 0
-    assert plan_durations(back).sum() == pytest.approx(3450.0, abs=1e-6)
-    mission = _validate_mission(back)
+    assert plan_durations(plan).sum() == pytest.approx(3450.0, abs=1e-6)
+    mission = _validate_mission(plan)
     assert mission.start.time == 50.0 and mission.duration == pytest.approx(3450.0)
     # the start is the trial's state at T0
     nav = trial.nav
@@ -55,7 +58,7 @@ def test_plan_round_trips_through_yaml_and_the_mission_schema(table3_trial):
     assert mission.start.heading == pytest.approx(nav.att[50, 2], abs=1e-5)
     assert mission.start.depth == pytest.approx(nav.depth[50], abs=1e-3)
     # the union of the three lists' boundaries
-    starts = 50.0 + np.r_[0.0, np.cumsum(plan_durations(back))[:-1]]
+    starts = 50.0 + np.r_[0.0, np.cumsum(plan_durations(plan))[:-1]]
     bounds = {s.start_s for lst in (seg.speed_, seg.horizontal_, seg.vertical_) for s in lst}
     np.testing.assert_allclose(starts, sorted(bounds), atol=1e-6)
     for row in back["segments"]:
@@ -123,7 +126,7 @@ def test_plan_from_logged_commands(tmp_path):
     seg = TrialSegmenter(t_to=2000.0).fit(trial)
     plan = infer_plan(seg.segments_, trial, commands=True)
     mission = _validate_mission(plan)
-    for row in plan["segments"]:
+    for row in plan_document(plan)["segments"]:
         assert set(row) == {"duration", "speed", "rudder", "stern"}
     # a segment inside the first rudder command (60-155.5 s: 1.1 deg) plans 1.1 deg
     t = np.r_[0.0, np.cumsum([s.duration for s in mission.segments])]
@@ -207,7 +210,9 @@ def test_cli_writes_artefact_plan_plot_and_json(trial_file):
         assert all(a["end_s"] == b["start_s"] for a, b in zip(rows[:-1], rows[1:], strict=True))
     assert {r["label"] for r in js["horizontal"]} == {"straight", "turn_port", "turn_starboard"}
     assert {r["label"] for r in js["vertical"]} == {"level", "dive", "climb"}
-    plan = yaml.safe_load((d / "plan.yaml").read_text())
+    from uuvgen.segment.plan import validated_plan
+
+    plan = validated_plan(yaml.safe_load((d / "plan.yaml").read_text()))
     assert plan_durations(plan).sum() == pytest.approx(3600.0)
     assert (d / "s.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # refuses to overwrite without --force; --force does

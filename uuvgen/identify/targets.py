@@ -23,23 +23,32 @@ difference of their integrals (closed form). Heading is psi0 plus the integral o
 yaw rate; depth is d0 minus the integral of u sin(theta), with u the surge channel's
 response to the plan's speed settings; sin is linearised about the previous solution
 (two Gauss-Newton passes). A small ridge keeps a segment with no information at its
-measured target. The result is a plan dict with the same segments and new ``speed`` (on
-every row), ``yaw_rate`` and ``pitch`` values; rows that give ``rudder``/``stern`` commands
-keep them.
+measured target. The result is a :class:`uuvgen.segment.plan.Plan` (a validated
+``Mission``) with the same segments and new ``speed`` (on every row), ``yaw_rate`` and
+``pitch`` values, written at the ``RETARGETED`` precision; rows that give
+``rudder``/``stern`` commands keep them.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from uuvgen.data import Trajectory, euler_rates
 from uuvgen.model.channel import Dynamics, State, free_response
+from uuvgen.segment.plan import Plan, PlanPrecision, plan_document, validated_plan
+
+if TYPE_CHECKING:
+    from uuvgen.config.vehicle import Vehicle
 
 DEFAULT_WEIGHTS = {"heading": math.radians(5.0), "yaw_rate": math.radians(0.1),
                    "pitch": math.radians(1.0), "depth": 3.0, "speed": 0.2, "distance": 250.0}
 _DEG = 180.0 / math.pi
+#: The precision a retargeted plan is written with (finer than a measured one: the
+#: targets are fitted, and a yaw-rate rounding of 1e-4 deg/s is 0.4 deg an hour).
+RETARGETED = PlanPrecision(speed=5, yaw_rate=6, pitch=5, trim=False)
 
 
 def _step(dyn: Dynamics, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -90,37 +99,36 @@ def _solve(blocks: list[tuple[np.ndarray, np.ndarray, float]], prior: np.ndarray
     return sol
 
 
-def retarget_plan(plan: dict[str, Any], trajectory, vehicle, *,
+def retarget_plan(plan: Plan, trajectory: Trajectory, vehicle: Vehicle, *,
                   weights: dict[str, float] | None = None, ridge: float = 1e-4,
-                  max_rate_hz: float = 1.0) -> dict[str, Any]:
-    """A copy of ``plan`` (a mission dict as ``infer_plan`` makes it) with its yaw-rate and
-    pitch targets re-estimated so that ``vehicle`` (a ``Vehicle``) reproduces
-    ``trajectory`` (the trial the plan came from) over the plan's span.
+                  max_rate_hz: float = 1.0) -> Plan:
+    """``plan`` (as ``infer_plan`` makes it) with its speed settings, yaw-rate and pitch
+    targets re-estimated so that ``vehicle`` (a ``Vehicle``) reproduces ``trajectory``
+    (the trial the plan came from) over the plan's span.
 
     ``weights`` override ``DEFAULT_WEIGHTS`` (SI: rad, rad/s, m); ``ridge`` is the weight
     of the measured targets, relative to one sample; the trial is decimated to at most
     ``max_rate_hz`` for the fit.
     """
-    import copy
-
-    from uuvgen.config.units import parse_quantity
-
     w = dict(DEFAULT_WEIGHTS)
     w.update(weights or {})
-    out = copy.deepcopy(plan)
-    rows = out["segments"]
-    start = out["start"]
-    t0 = parse_quantity(start.get("time", "0 s"), "s")
-    dur = np.array([parse_quantity(r["duration"], "s") for r in rows])
+    mission = plan.mission
+    segs = mission.segments
+    start = mission.start
+    t0 = start.time
+    dur = np.array([seg.duration for seg in segs])
     starts = t0 + np.r_[0.0, np.cumsum(dur)[:-1]]
     end = float(t0 + dur.sum())
-    speed0 = parse_quantity(start.get("speed", "0 m/s"), "m/s")
-    speeds, cur = [], speed0
-    for r in rows:
-        if r.get("speed") is not None:
-            cur = parse_quantity(r["speed"], "m/s")
-        speeds.append(cur)
-    speeds = np.asarray(speeds)
+    speed0 = start.speed
+    speeds_l, cur = [], speed0
+    for seg in segs:
+        if seg.speed is not None:
+            cur = seg.speed
+        speeds_l.append(cur)
+    speeds = np.asarray(speeds_l)
+    doc = plan_document(plan)
+    rows = doc["segments"]
+    p = RETARGETED
 
     nav = trajectory.nav
     t_all = np.asarray(nav.t, float)
@@ -137,8 +145,7 @@ def retarget_plan(plan: dict[str, Any], trajectory, vehicle, *,
     theta = att[:, 1]
     depth = np.asarray(nav.depth, float)[idx]
     if nav.rate_b is not None and np.all(np.isfinite(nav.rate_b[idx])):
-        rb = np.asarray(nav.rate_b, float)[idx]
-        rate = (rb[:, 1] * np.sin(att[:, 0]) + rb[:, 2] * np.cos(att[:, 0])) / np.cos(theta)
+        rate = euler_rates(att, np.asarray(nav.rate_b, float)[idx])[2]
     else:
         rate = np.gradient(psi, t)
 
@@ -159,32 +166,32 @@ def retarget_plan(plan: dict[str, Any], trajectory, vehicle, *,
                          (integ, dist_obs - free_ui, w["distance"])], speeds, ridge, w["speed"])
         speeds = np.maximum(speeds, 0.0)
         for r, v in zip(rows, speeds, strict=True):
-            r["speed"] = f"{v:.5f} m/s"
+            r["speed"] = f"{v:.{p.speed}f} m/s"
 
-    has_yaw = all("yaw_rate" in r for r in rows)
-    has_pitch = all("pitch" in r for r in rows)
+    has_yaw = all(seg.yaw_rate is not None for seg in segs)
+    has_pitch = all(seg.pitch is not None for seg in segs)
     if has_yaw:
         dyn = Dynamics(vehicle.yaw.zeta, vehicle.yaw.omega_n)
         val, integ = _basis(dyn, t, starts, end)
-        prior = np.array([parse_quantity(r["yaw_rate"], "rad/s") for r in rows])
-        heading0 = parse_quantity(start["heading"], "rad")
+        prior = np.array([seg.yaw_rate for seg in segs])
+        heading0 = start.heading
         # the plan's heading is the trial's at t0; match the unwrapped branch
         psi0 = psi[0] + ((heading0 - psi[0] + math.pi) % (2 * math.pi) - math.pi)
         r_new = _solve([(integ, psi - psi0, w["heading"]), (val, rate, w["yaw_rate"])],
                        prior, ridge, w["yaw_rate"])
         for r, v in zip(rows, r_new, strict=True):
-            r["yaw_rate"] = f"{v * _DEG:.6f} deg/s"
+            r["yaw_rate"] = f"{v * _DEG:.{p.yaw_rate}f} deg/s"
     if has_pitch:
         pdyn = Dynamics(vehicle.pitch.zeta, vehicle.pitch.omega_n)
 
         u_model = PiecewiseChannel(starts, speeds, [surge] * len(starts),
                                    State(speed0, 0.0)).evaluate(t)[0]
-        pitch0 = parse_quantity(start.get("pitch", "0 deg"), "rad")
+        pitch0 = start.pitch
         free = PiecewiseChannel(starts, np.zeros(len(starts)), [pdyn] * len(starts),
                                 State(pitch0, 0.0)).evaluate(t)
         val, integ = _basis(pdyn, t, starts, end)
-        prior = np.array([parse_quantity(r["pitch"], "rad") for r in rows])
-        d0 = parse_quantity(start.get("depth", "0 m"), "m")
+        prior = np.array([seg.pitch for seg in segs])
+        d0 = start.depth
         th_c = np.zeros(len(t))
         sol = prior
         for _ in range(2):
@@ -204,5 +211,5 @@ def retarget_plan(plan: dict[str, Any], trajectory, vehicle, *,
                          w["pitch"])
             th_c = free[0] + val @ sol
         for r, v in zip(rows, sol, strict=True):
-            r["pitch"] = f"{v * _DEG:.5f} deg"
-    return out
+            r["pitch"] = f"{v * _DEG:.{p.pitch}f} deg"
+    return validated_plan(doc, RETARGETED, "retargeted plan")

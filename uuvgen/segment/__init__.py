@@ -2,18 +2,20 @@
 plane segments, and the mission plan they imply.
 
 ``TrialSegmenter(...).fit(trajectory)`` ties the three; ``infer_plan`` turns its
-``segments_`` into a `generate` mission. Import cost is small: scikit-learn is loaded
-only when a plane is clustered.
+``segments_`` into a `generate` mission (a :class:`Plan` holding a validated ``Mission``).
+Import cost is small: scikit-learn is loaded only when a plane is clustered, pydantic when
+a plan is validated.
 """
 
 from uuvgen.segment.gpr import SPEED_LABELS, SpeedChangePoints, predictive_stats
 from uuvgen.segment.optics import HORIZONTAL_LABELS, VERTICAL_LABELS, PlaneSegmenter
-from uuvgen.segment.plan import infer_plan, plan_durations, plan_to_yaml
+from uuvgen.segment.plan import Plan, infer_plan, plan_document, plan_durations, plan_to_yaml
 from uuvgen.segment.records import Segment, SegmentSet
 from uuvgen.segment.segmenter import TrialSegmenter
 
 __all__ = [
     "HORIZONTAL_LABELS",
+    "Plan",
     "SPEED_LABELS",
     "VERTICAL_LABELS",
     "PlaneSegmenter",
@@ -22,6 +24,7 @@ __all__ = [
     "SpeedChangePoints",
     "TrialSegmenter",
     "infer_plan",
+    "plan_document",
     "plan_durations",
     "plan_to_yaml",
     "predictive_stats",

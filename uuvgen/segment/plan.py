@@ -33,20 +33,30 @@ drops a boundary closer than that to the previous one; it is 0 by default, becau
 moving a turn's start by a few seconds moves every later heading by yaw rate x shift.
 
 ``start`` is the trial's state at the first sample of the window, with ``time`` = T0 so
-the re-created run shares the trial's time axis. Quantities are strings
-with units, as the mission schema wants. There is no ``vehicle`` key: ``uuvgen generate
-plan.yaml --vehicle vehicle.yaml`` supplies it.
+the re-created run shares the trial's time axis. There is no ``vehicle`` key: ``uuvgen
+generate plan.yaml --vehicle vehicle.yaml`` supplies it.
+
+The result is a :class:`Plan`: a validated :class:`uuvgen.config.mission.Mission` (SI,
+holding exactly the values its YAML file states, so a stage that takes the object and one
+that reads the file see the same numbers) and the :class:`PlanPrecision` its targets are
+written with. ``plan_to_yaml`` writes it; ``uuvgen.identify.targets.retarget_plan``
+takes and returns one.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from uuvgen.data import Nav, Trajectory
 from uuvgen.errors import InputError
 from uuvgen.segment.records import SegmentSet
+
+if TYPE_CHECKING:  # pydantic is imported when a plan is validated, not with the package
+    from uuvgen.config.mission import Mission
 
 SCHEMA_VERSION = 1
 _DEG = 180.0 / math.pi
@@ -62,6 +72,100 @@ def _fmt(x: float, decimals: int, unit: str) -> str:
     if s in ("-0.0", "-0"):
         s = "0.0"
     return f"{s} {unit}"
+
+
+@dataclass(frozen=True)
+class PlanPrecision:
+    """Decimals a plan's segment targets are written with (speed in m/s, yaw rate in
+    deg/s, pitch in deg); ``trim`` drops trailing zeros. Durations (1e-6 s), commands
+    (1e-3 deg) and the start state have fixed precisions (``_START``)."""
+
+    speed: int = 3
+    yaw_rate: int = 4
+    pitch: int = 3
+    trim: bool = True
+
+
+#: The precision of a plan measured from a trial (``infer_plan``).
+INFERRED = PlanPrecision()
+
+# start field -> (decimals, display unit, SI -> display)
+_START: dict[str, tuple[int, str, Any]] = {
+    "time": (6, "s", float), "lat": (9, "deg", math.degrees), "lon": (9, "deg", math.degrees),
+    "depth": (3, "m", float), "heading": (4, "deg", math.degrees),
+    "speed": (3, "m/s", float), "roll": (4, "deg", math.degrees),
+    "pitch": (4, "deg", math.degrees),
+}
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A mission plan: the validated ``mission`` and the ``precision`` of its file."""
+
+    mission: Mission
+    precision: PlanPrecision = INFERRED
+
+    def to_yaml(self, header: str | None = None) -> str:
+        return plan_to_yaml(self, header)
+
+
+def _segment_fields(precision: PlanPrecision) -> dict[str, tuple[int, str, float, bool]]:
+    """segment field -> (decimals, display unit, SI -> display factor, trim)."""
+    p = precision
+    return {"duration": (6, "s", 1.0, True), "speed": (p.speed, "m/s", 1.0, p.trim),
+            "rudder": (3, "deg", _DEG, True), "stern": (3, "deg", _DEG, True),
+            "yaw_rate": (p.yaw_rate, "deg/s", _DEG, p.trim),
+            "pitch": (p.pitch, "deg", _DEG, p.trim)}
+
+
+def _quantity(x: float, decimals: int, unit: str, trim: bool = True) -> str:
+    return _fmt(x, decimals, unit) if trim else f"{float(x):.{decimals}f} {unit}"
+
+
+def plan_document(plan: Plan | Mission) -> dict[str, Any]:
+    """The plan as its YAML mapping (keys in schema order, quantities as strings with
+    units at the plan's precision); only the fields the plan sets."""
+    if not isinstance(plan, Plan):
+        plan = Plan(plan)
+    m, fields = plan.mission, _segment_fields(plan.precision)
+    doc: dict[str, Any] = {}
+    for key in type(m).model_fields:
+        if key not in m.model_fields_set:
+            continue
+        value = getattr(m, key)
+        if key == "rate":
+            doc[key] = format_rate(value)
+        elif key == "start":
+            doc[key] = {k: _fmt(conv(getattr(value, k)), d, unit)
+                        for k, (d, unit, conv) in _START.items() if k in value.model_fields_set}
+        elif key == "segments":
+            doc[key] = [_segment_row(seg, fields) for seg in value]
+        else:
+            doc[key] = value
+    return doc
+
+
+def _segment_row(seg: Any, fields: dict[str, tuple[int, str, float, bool]]) -> dict[str, Any]:
+    row: dict[str, Any] = {}
+    for k in type(seg).model_fields:
+        v = getattr(seg, k)
+        if v is None:
+            continue
+        if k in fields:
+            d, unit, scale, trim = fields[k]
+            row[k] = _quantity(v if scale == 1.0 else v * scale, d, unit, trim)
+        else:
+            row[k] = v
+    return row
+
+
+def validated_plan(doc: dict[str, Any], precision: PlanPrecision = INFERRED,
+                   source: str = "inferred plan") -> Plan:
+    """``doc`` (a mission mapping, quantities as strings) validated as a :class:`Plan`."""
+    from uuvgen.config.loader import validate
+    from uuvgen.config.mission import Mission
+
+    return Plan(validate(Mission, doc, source), precision)
 
 
 def format_rate(rate_hz: float) -> str:
@@ -84,10 +188,10 @@ def _held(t_cmd: np.ndarray, values: np.ndarray, times: np.ndarray) -> np.ndarra
     return np.asarray(values, float)[k]
 
 
-def infer_plan(segments: SegmentSet, trajectory, *, name: str | None = None,
+def infer_plan(segments: SegmentSet, trajectory: Trajectory, *, name: str | None = None,
                commands: bool = False, yaw_targets: str = "mean",
-               pitch_targets: str = "mean", merge_s: float = 0.0) -> dict[str, Any]:
-    """Build the mission dict (YAML-ready, quantities as strings) for ``segments``.
+               pitch_targets: str = "mean", merge_s: float = 0.0) -> Plan:
+    """The mission plan of ``segments`` (a validated :class:`Plan`, see the module doc).
 
     ``merge_s``: boundaries closer than this to the previous one are dropped (see the
     module doc); 0 (default) keeps every boundary."""
@@ -96,8 +200,37 @@ def infer_plan(segments: SegmentSet, trajectory, *, name: str | None = None,
             raise ValueError(f"{what} must be 'steady' or 'mean' (got {value!r})")
     nav = trajectory.nav
     t = np.asarray(nav.t, float)
+    cmd = trajectory.commands if commands else None
+    if commands and (cmd is None or cmd.rudder is None or cmd.stern is None):
+        raise InputError("the trial logs no rudder/stern commands (/commands); "
+                         "plan yaw-rate and pitch targets instead (commands=False)")
+    cuts = _cuts(segments, t, merge_s)
+    i_end = cuts[-1]
+    keys = ("steady_yaw_rate" if yaw_targets == "steady" else "mean_yaw_rate",
+            "steady_pitch" if pitch_targets == "steady" else "mean_pitch")
+    rows = []
+    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        t_b = float(t[b]) if b < i_end else float(segments.window_s[1])
+        row: dict[str, Any] = {"duration": _fmt(t_b - float(t[a]), 6, "s")}
+        if cmd is not None:
+            row.update(_command_row(segments, cmd, t[a:b], a))
+        else:
+            row.update(_target_row(segments, a, keys))
+        rows.append(row)
+    w0, w1 = segments.window_s
+    return validated_plan({
+        "schema_version": SCHEMA_VERSION,
+        "name": name or f"{segments.trial} {w0:g}-{w1:g} s (inferred by uuvgen segment)",
+        "rate": format_rate(segments.rate_hz),
+        "seed": 0,
+        "start": _start(nav, segments.speed[0].start_index),
+        "segments": rows,
+    })
+
+
+def _cuts(segments: SegmentSet, t: np.ndarray, merge_s: float) -> list[int]:
+    """Sample indices of the plan's segment starts, and its end."""
     speed_segs, hz, vt = segments.speed, segments.horizontal, segments.vertical
-    i0 = speed_segs[0].start_index
     i_end = speed_segs[-1].end_index
     cuts = sorted({s.start_index for lst in (speed_segs, hz, vt) for s in lst} | {i_end})
     if merge_s > 0:
@@ -108,85 +241,69 @@ def infer_plan(segments: SegmentSet, trajectory, *, name: str | None = None,
             if t[c] - t[kept[-1]] >= merge_s and t[i_end - 1] - t[c] >= merge_s:
                 kept.append(c)
         cuts = kept + [i_end]
-    cmd = trajectory.commands if commands else None
-    if commands:
-        if cmd is None or cmd.rudder is None or cmd.stern is None:
-            raise InputError("the trial logs no rudder/stern commands (/commands); "
-                             "plan yaw-rate and pitch targets instead (commands=False)")
-        t_cmd = np.asarray(cmd.t, float)
+    return cuts
 
-    yaw_key = "steady_yaw_rate" if yaw_targets == "steady" else "mean_yaw_rate"
-    pitch_key = "steady_pitch" if pitch_targets == "steady" else "mean_pitch"
-    window_end = segments.window_s[1]
-    rows = []
-    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
-        t_a = float(t[a])
-        t_b = float(t[b]) if b < i_end else float(window_end)
-        row: dict[str, Any] = {"duration": _fmt(t_b - t_a, 6, "s")}
-        sp = _segment_at(speed_segs, a)
-        setting = sp.stats["setting"]
-        if cmd is not None:
-            times = t[a:b]
-            if cmd.speed is not None and np.isfinite(cmd.speed).any():
-                held = _held(t_cmd, cmd.speed, times)
-                if np.isfinite(held).any():
-                    setting = float(np.nanmedian(held))
-            row["speed"] = _fmt(max(setting, 0.0), 3, "m/s")
-            row["rudder"] = _fmt(float(np.nanmedian(_held(t_cmd, cmd.rudder, times))) * _DEG,
-                                 3, "deg")
-            row["stern"] = _fmt(float(np.nanmedian(_held(t_cmd, cmd.stern, times))) * _DEG,
-                                3, "deg")
-        else:
-            row["speed"] = _fmt(max(setting, 0.0), 3, "m/s")
-            row["yaw_rate"] = _fmt(_segment_at(hz, a).stats[yaw_key] * _DEG, 4, "deg/s")
-            row["pitch"] = _fmt(_segment_at(vt, a).stats[pitch_key] * _DEG, 3, "deg")
-        rows.append(row)
 
+def _target_row(segments: SegmentSet, a: int, keys: tuple[str, str]) -> dict[str, str]:
+    """Speed setting, yaw-rate and pitch targets of the plan segment starting at ``a``."""
+    p = INFERRED
+    setting = _segment_at(segments.speed, a).stats["setting"]
+    return {"speed": _fmt(max(setting, 0.0), p.speed, "m/s"),
+            "yaw_rate": _fmt(_segment_at(segments.horizontal, a).stats[keys[0]] * _DEG,
+                             p.yaw_rate, "deg/s"),
+            "pitch": _fmt(_segment_at(segments.vertical, a).stats[keys[1]] * _DEG, p.pitch,
+                          "deg")}
+
+
+def _command_row(segments: SegmentSet, cmd: Any, times: np.ndarray, a: int) -> dict[str, str]:
+    """Speed setting and the median logged rudder and stern over ``times``."""
+    t_cmd = np.asarray(cmd.t, float)
+    setting = _segment_at(segments.speed, a).stats["setting"]
+    if cmd.speed is not None and np.isfinite(cmd.speed).any():
+        held = _held(t_cmd, cmd.speed, times)
+        if np.isfinite(held).any():
+            setting = float(np.nanmedian(held))
+    return {"speed": _fmt(max(setting, 0.0), INFERRED.speed, "m/s"),
+            "rudder": _fmt(float(np.nanmedian(_held(t_cmd, cmd.rudder, times))) * _DEG, 3, "deg"),
+            "stern": _fmt(float(np.nanmedian(_held(t_cmd, cmd.stern, times))) * _DEG, 3, "deg")}
+
+
+def _start(nav: Nav, i0: int) -> dict[str, str]:
+    """The trial's state at sample ``i0`` as the plan's start."""
     att = np.asarray(nav.att, float)[i0]
-    speed0 = _start_speed(nav, i0)
-    heading = math.degrees(float(att[2])) % 360.0
-    start = {
-        "time": _fmt(float(t[i0]), 6, "s"),
-        "lat": _fmt(math.degrees(float(nav.lat[i0])), 9, "deg"),
-        "lon": _fmt(math.degrees(float(nav.lon[i0])), 9, "deg"),
-        "depth": _fmt(float(nav.depth[i0]), 3, "m"),
-        "heading": _fmt(heading, 4, "deg"),
-        "speed": _fmt(max(speed0, 0.0), 3, "m/s"),
-        "roll": _fmt(math.degrees(float(att[0])), 4, "deg"),
-        "pitch": _fmt(math.degrees(float(att[1])), 4, "deg"),
-    }
-    w0, w1 = segments.window_s
-    return {
-        "schema_version": SCHEMA_VERSION,
-        "name": name or f"{segments.trial} {w0:g}-{w1:g} s (inferred by uuvgen segment)",
-        "rate": format_rate(segments.rate_hz),
-        "seed": 0,
-        "start": start,
-        "segments": rows,
-    }
+    values = {"time": float(nav.t[i0]), "lat": float(nav.lat[i0]), "lon": float(nav.lon[i0]),
+              "depth": float(nav.depth[i0]), "heading": float(att[2]),
+              "speed": max(_start_speed(nav, i0), 0.0), "roll": float(att[0]),
+              "pitch": float(att[1])}
+    out = {}
+    for k, (d, unit, conv) in _START.items():
+        x = conv(values[k])
+        out[k] = _fmt(x % 360.0 if k == "heading" else x, d, unit)
+    return out
 
 
-def _start_speed(nav, i: int) -> float:
-    if nav.vel_b is not None and np.isfinite(nav.vel_b[i, 0]):
-        return float(nav.vel_b[i, 0])
-    if nav.vel_n is not None and np.all(np.isfinite(nav.vel_n[i])):
-        return float(np.linalg.norm(nav.vel_n[i]))
-    return 0.0
+def _start_speed(nav: Nav, i: int) -> float:
+    """The speed at sample ``i`` (``Nav.speed``: u, else |vel_n|); 0 when neither is logged."""
+    try:
+        return float(nav.slice(i, i + 1).speed()[0][0])
+    except InputError:
+        return 0.0
 
 
-def plan_to_yaml(plan: dict[str, Any], header: str | None = None) -> str:
-    """The plan as YAML text (keys in schema order), with an optional comment header."""
+def plan_to_yaml(plan: Plan | Mission, header: str | None = None) -> str:
+    """The plan as YAML text (keys in schema order, :func:`plan_document`), with an optional
+    comment header. A bare ``Mission`` is written at the ``INFERRED`` precision."""
     import yaml
 
-    text = yaml.safe_dump(plan, sort_keys=False, default_flow_style=False, width=100)
+    text = yaml.safe_dump(plan_document(plan), sort_keys=False, default_flow_style=False,
+                          width=100)
     if header:
         lines = "".join(f"# {line}\n" if line else "#\n" for line in header.splitlines())
         text = lines + text
     return text
 
 
-def plan_durations(plan: dict[str, Any]) -> np.ndarray:
-    """The segment durations of a plan dict, s (the ``"123.0 s"`` strings, read by pint)."""
-    from uuvgen.config.units import parse_quantity
-
-    return np.asarray([parse_quantity(row["duration"], "s") for row in plan["segments"]])
+def plan_durations(plan: Plan | Mission) -> np.ndarray:
+    """The segment durations of a plan, s."""
+    mission = plan.mission if isinstance(plan, Plan) else plan
+    return np.asarray([seg.duration for seg in mission.segments], float)
