@@ -52,13 +52,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from uuvgen.data import Nav, Trajectory
-from uuvgen.errors import InputError
+from uuvgen.errors import InputError, UsageError
 from uuvgen.segment.records import SegmentSet
 
 if TYPE_CHECKING:  # pydantic is imported when a plan is validated, not with the package
     from uuvgen.config.mission import Mission
 
 SCHEMA_VERSION = 1
+#: How a plan's yaw-rate and pitch targets are measured (module doc).
+TARGETS = ("mean", "steady")
 _DEG = 180.0 / math.pi
 
 
@@ -195,9 +197,8 @@ def infer_plan(segments: SegmentSet, trajectory: Trajectory, *, name: str | None
 
     ``merge_s``: boundaries closer than this to the previous one are dropped (see the
     module doc); 0 (default) keeps every boundary."""
-    for what, value in (("yaw_targets", yaw_targets), ("pitch_targets", pitch_targets)):
-        if value not in ("steady", "mean"):
-            raise ValueError(f"{what} must be 'steady' or 'mean' (got {value!r})")
+    check_targets("yaw_targets", yaw_targets)
+    check_targets("pitch_targets", pitch_targets)
     nav = trajectory.nav
     t = np.asarray(nav.t, float)
     cmd = trajectory.commands if commands else None
@@ -226,6 +227,12 @@ def infer_plan(segments: SegmentSet, trajectory: Trajectory, *, name: str | None
         "start": _start(nav, segments.speed[0].start_index),
         "segments": rows,
     })
+
+
+def check_targets(name: str, value: str) -> None:
+    """``value`` of the target kind ``name`` must be one of ``TARGETS``."""
+    if value not in TARGETS:
+        raise UsageError(f"{name} must be {' or '.join(TARGETS)} (got {value!r})")
 
 
 def _cuts(segments: SegmentSet, t: np.ndarray, merge_s: float) -> list[int]:
