@@ -165,29 +165,8 @@ class TrialSegmenter:
                          "heading": att_g[:, 2], "depth": on_grid(win.depth), "north": north,
                          "east": east, "accel": sp.accel_}
 
-        # grid index -> trial index map, for boundaries
-        if uniform:
-            to_trial = i0 + np.arange(len(grid) + 1)
-        else:
-            to_trial = i0 + np.searchsorted(t, grid - 1e-9 * dt, side="left")
-            to_trial = np.r_[to_trial, i1]
-        records = _Boundaries(t_all, to_trial, i0, i1)
-        self.speed_ = records.segments(
-            sp.breakpoints_, sp.labels_,
-            lambda a, b, k: {"mean_speed": float(np.mean(speed[a:b])),
-                             "mean_accel": float(np.mean(sp.accel_[a:b])),
-                             "setting": float(sp.settings_[k])})
-        psi = att_g[:, 2]
-        self.horizontal_ = records.segments(
-            hz.breakpoints_, hz.labels_,
-            lambda a, b, k: {"mean_yaw_rate": _mean_rate(grid, psi, a, b),
-                             "steady_yaw_rate": self._steady(psi_dot, a, b)})
-        self.vertical_ = records.segments(
-            vt.breakpoints_, vt.labels_,
-            lambda a, b, k: {"mean_pitch": float(np.mean(theta[a:b])),
-                             "steady_pitch": self._steady(theta, a, b)})
-        self.change_points_ = np.asarray(
-            [t_all[to_trial[c]] for c in sp.change_points_ if to_trial[c] < i1], dtype=float)
+        to_trial = _grid_to_trial(t, grid, dt, uniform, i0, i1)
+        self._segment_records(_Boundaries(t_all, to_trial, i0, i1), sp, hz, vt)
         params = self.get_params()
         params.update(speed_source_used=speed_used,
                       yaw_source_used="rate" if rate_g is not None else "heading",
@@ -203,6 +182,30 @@ class TrialSegmenter:
 
     def to_json(self) -> dict[str, Any]:
         return self.segments_.to_json()
+
+    def _segment_records(self, records: _Boundaries, sp: SpeedChangePoints,
+                         hz: PlaneSegmenter, vt: PlaneSegmenter) -> None:
+        """``speed_``, ``horizontal_``, ``vertical_`` and ``change_points_`` from the fitted
+        estimators and the grid signals."""
+        sig = self.signals_
+        grid, speed, psi = sig["t"], sig["speed"], sig["heading"]
+        psi_dot, theta = sig["heading_rate"], sig["pitch"]
+        self.speed_ = records.segments(
+            sp.breakpoints_, sp.labels_,
+            lambda a, b, k: {"mean_speed": float(np.mean(speed[a:b])),
+                             "mean_accel": float(np.mean(sp.accel_[a:b])),
+                             "setting": float(sp.settings_[k])})
+        self.horizontal_ = records.segments(
+            hz.breakpoints_, hz.labels_,
+            lambda a, b, k: {"mean_yaw_rate": _mean_rate(grid, psi, a, b),
+                             "steady_yaw_rate": self._steady(psi_dot, a, b)})
+        self.vertical_ = records.segments(
+            vt.breakpoints_, vt.labels_,
+            lambda a, b, k: {"mean_pitch": float(np.mean(theta[a:b])),
+                             "steady_pitch": self._steady(theta, a, b)})
+        self.change_points_ = np.asarray(
+            [records.t_all[records.to_trial[c]] for c in sp.change_points_
+             if records.to_trial[c] < records.i1], dtype=float)
 
     # ---------------------------------------------------------------------------------
     def _estimators(self) -> tuple[SpeedChangePoints, PlaneSegmenter, PlaneSegmenter]:
@@ -294,6 +297,15 @@ def uniform_grid(t: np.ndarray, *, what: str = "trial",
             f"{n:.4g} samples for the {len(t)} logged (at most {max_growth:g} times as "
             "many); choose a window (t_from, t_to) on one side of the gap")
     return float(t[0]) + dt * np.arange(n), dt, False
+
+
+def _grid_to_trial(t: np.ndarray, grid: np.ndarray, dt: float, uniform: bool, i0: int,
+                   i1: int) -> np.ndarray:
+    """Grid index -> the index of the first trial sample at or after it (one past the
+    grid's end -> ``i1``), for boundaries."""
+    if uniform:
+        return i0 + np.arange(len(grid) + 1)
+    return np.r_[i0 + np.searchsorted(t, grid - 1e-9 * dt, side="left"), i1]
 
 
 def _fit_stages(stages: tuple[tuple[str, Any, np.ndarray], ...], grid: np.ndarray,
