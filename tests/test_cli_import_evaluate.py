@@ -136,6 +136,37 @@ def test_rich_and_markdown_tables_window_names(cli, data_dir, tmp_path):
     assert "Table 4" in res.stdout and "heading" in res.stdout
     res = cli("evaluate", a, "-r", trial, "--json", "--from", "9000")
     assert json.loads(res.stdout)["window_s"] == [9000.0, 10000.0]
+    # time units, as every command takes them
+    res = cli("evaluate", a, "-r", trial, "--json", "--from", "150 min", "--to", "10000 s")
+    assert json.loads(res.stdout)["window_s"] == [9000.0, 10000.0]
+    res = cli("evaluate", a, "-r", trial, "--from", "2 parsecs", code=2)
+    assert "--from" in res.stderr
+    # -q: nothing on either stream, the artefact still written
+    res = cli("evaluate", a, "-r", trial, "-q", "-o", tmp_path / "q.h5")
+    assert res.stdout == "" and res.stderr == "" and (tmp_path / "q.h5").is_file()
+
+
+def test_the_library_renders_the_tables_the_cli_prints(cli, data_dir, tmp_path):
+    from uuvgen.evaluate import evaluate
+    from uuvgen.evaluate.tables import render_markdown, table4_rows
+
+    trial = tmp_path / "trial.h5"
+    cli("import", data_dir / "remus100_trialG_1hz.csv", "-o", trial, "--stern-sign", "-1", "-q")
+    a = offset_candidate(trial, tmp_path / "a.h5", 3.0, 10.0, 0.0)
+    b = offset_candidate(trial, tmp_path / "b.h5", 4.0, 20.0, 0.0)
+    res = cli("evaluate", a, b, "-r", trial, "--from", "2000", "--markdown")
+    result = evaluate(read_trajectory(trial), [read_trajectory(a), read_trajectory(b)],
+                      ["a", "b"], (2000.0, None), reference_source=str(trial),
+                      sources=[str(a), str(b)])
+    assert res.stdout == result.to_markdown() + "\n"
+    assert result.to_markdown() == render_markdown(result.to_dict())
+    header, rows = table4_rows(result.to_dict())
+    heading = next(r for r in rows if r[0] == "heading (deg)")
+    assert header[2:] == ["a hit rate", "a RMSE", "b hit rate", "b RMSE"]
+    assert heading[3] == "3" and heading[5] == "4"          # the offsets, as RMSE in deg
+    # names are the library's to check: the CLI passes --name through
+    res = cli("evaluate", a, b, "-r", trial, "--name", "x", "--name", "x", code=2)
+    assert "candidate names must be unique" in res.stderr
 
 
 def test_thresholds_file_and_fail_below(cli, data_dir, tmp_path):

@@ -276,3 +276,39 @@ def test_bad_input_is_refused_with_one_clear_error():
     # a short window is refused the same way as a short trial
     with pytest.raises(InputError, match="window is 20.0 s long"):
         TrialSegmenter(t_from=0.0, t_to=20.0).fit(traj)
+
+
+@pytest.mark.parametrize(("where", "shift"), [
+    ("a 1e6 s gap", 1e6),                   # a log resumed eleven days later
+    ("a glitched Unix time stamp", 1.7e9),  # the last stamp in Unix time, the rest from 0
+])
+def test_grids_it_cannot_hold_are_refused_naming_the_gap(where, shift):
+    """A uniform grid over a long gap would invent millions (or billions: 12.7 GiB and
+    more) of samples: refused at once with the gap's size and place, while a window on one
+    side of it is segmented as usual."""
+    import time
+
+    traj = _short_trial(400.0)
+    cut = 300 if shift < 1e9 else len(traj.nav.t) - 1
+    traj.nav.t = traj.nav.t.copy()
+    traj.nav.t[cut:] += shift
+    start = time.perf_counter()
+    with pytest.raises(InputError, match="gap in the sample times") as e:
+        TrialSegmenter().fit(traj)
+    assert time.perf_counter() - start < 5.0, where
+    msg = str(e.value)
+    assert msg.startswith("trial: ") and f"after t = {traj.nav.t[cut - 1]:g} s" in msg
+    assert "t_from, t_to" in msg and "--" not in msg
+    seg = TrialSegmenter(t_to=float(traj.nav.t[cut - 1])).fit(traj)
+    assert not seg.resampled_ and seg.window_[1] == traj.nav.t[cut - 1]
+
+
+def test_a_grid_with_short_gaps_is_resampled_not_refused():
+    traj = _short_trial(400.0)
+    keep = np.r_[0:100, 130:401]        # a 30 s dropout: 371 samples on a 401-sample grid
+    for name in ("t", "lat", "lon", "depth", "att", "vel_n", "vel_b", "rate_b"):
+        v = getattr(traj.nav, name)
+        if v is not None:
+            setattr(traj.nav, name, v[keep])
+    seg = TrialSegmenter().fit(traj)
+    assert seg.resampled_ and len(seg.grid_t_) == 401

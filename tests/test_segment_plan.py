@@ -247,6 +247,17 @@ def test_cli_bad_input_one_line_exit_2(trial_file, args, message):
     assert message in r.output and r.output.count("uuvgen: error:") == 1
 
 
+def test_cli_summary_is_data_on_stdout_like_every_command(trial_file):
+    d = trial_file
+    r = subprocess.run([sys.executable, "-m", "uuvgen", "segment", str(d / "trial.h5"), "-o",
+                        str(d / "summary.h5"), "--to", "60 min", "--force"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr == ""
+    assert "window" in r.stdout and "0 .. 3600 s" in r.stdout
+    assert "segments:" in r.stdout and str(d / "summary.h5") in r.stdout
+
+
 def test_cli_no_speed_or_attitude_and_real_exit_code(trial_file):
     import h5py
 
