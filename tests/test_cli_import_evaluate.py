@@ -70,6 +70,7 @@ def offset_candidate(trial: Path, out: Path, heading_deg: float, north_m: float,
 LOGS = [
     ("remus100_trialG_1hz.csv", ["--stern-sign", "-1"]),
     ("remus100_trialA_1hz.csv", ["--stern-sign", "-1"]),
+    ("remus100_trialK_1hz.csv", ["--stern-sign", "-1"]),
     ("remus100_trialG_10hz.csv", ["--stern-sign", "-1"]),
     ("auv_nature1949_20220712_0_1_10hz.csv", ["--depth", "0m"]),
     ("auv_nature1949_20220719_6_1_10hz.csv", ["--depth", "0 m"]),
