@@ -11,6 +11,7 @@ import typer
 
 from uuvgen.cli.common import cli_quantity, console, guarded, print_json, show_progress
 from uuvgen.cli.flags import option
+from uuvgen.errors import UsageError
 
 HELP = """Cut a trial into motion segments (paper Sec. 3.1): speed change points by GPR,
 straight/turn and level/dive/climb segments by OPTICS, and the mission plan they imply.
@@ -150,7 +151,6 @@ def register(app: typer.Typer) -> None:
 
 def _check_outputs(output: Path | None, plan: Path | None, plot: Path | None, as_json: bool,
                    force: bool) -> None:
-    from uuvgen.errors import UsageError
     from uuvgen.io.artefact import check_output_path
 
     if output is None and plan is None and not as_json and plot is None:
@@ -163,7 +163,6 @@ def _check_outputs(output: Path | None, plan: Path | None, plot: Path | None, as
 
 
 def _check_plan_options(o: dict[str, Any]) -> None:
-    from uuvgen.errors import UsageError
     from uuvgen.segment.plan import check_targets
 
     with option("--yaw-targets"):
@@ -191,6 +190,14 @@ def _quantities(o: dict[str, Any], table: dict[str, tuple[str, str | None, str]]
             for key, (name, unit, flag) in table.items()}
 
 
+def _required(text: str, unit: str, flag: str) -> float:
+    """A quantity option with a default (never None)."""
+    value = cli_quantity(text, unit, flag)
+    if value is None:  # typer gives the default string; None only from a library caller
+        raise UsageError(f"{flag}: a value is required")
+    return value
+
+
 def _threshold(text: str, unit: str, flag: str) -> float | None:
     """A plane threshold: a bare number in degrees (deg/s), or any angle (rate) with units;
     returned in rad (rad/s)."""
@@ -208,7 +215,7 @@ def _segmenter(o: dict[str, Any]) -> Any:
     return TrialSegmenter(
         t_from=q(o["t_from"], "s", "--from"), t_to=q(o["t_to"], "s", "--to"),
         speed_source=o["speed_source"], yaw_source=o["yaw_source"],
-        smooth_s=q(o["smooth"], "s", "--smooth"), steady_fraction=o["steady_fraction"],
+        smooth_s=_required(o["smooth"], "s", "--smooth"), steady_fraction=o["steady_fraction"],
         speed=SpeedChangePoints(**_quantities(o, SPEED_OPTIONS),
                                 split_settling=not o["no_split"]),
         horizontal=default_horizontal(
@@ -238,7 +245,7 @@ def _infer(result: Any, traj: Any, o: dict[str, Any], vehicle: Any) -> Any:
 
     plan = infer_plan(result, traj, commands=o["commands"], yaw_targets=o["yaw_targets"],
                       pitch_targets=o["pitch_targets"],
-                      merge_s=cli_quantity(o["plan_merge"], "s", "--plan-merge"))
+                      merge_s=_required(o["plan_merge"], "s", "--plan-merge"))
     if vehicle is None:
         return plan
     from uuvgen.identify.targets import retarget_plan

@@ -140,8 +140,8 @@ def plot_allan(traj, path: str | os.PathLike, *, spec=None, title: str | None = 
             ax.set_title(f"{name} errors")
             ax.grid(which="both", alpha=0.3)
             ax.legend(fontsize=7)
-        name = None if spec is None else (spec.name or "IMU spec")
-        caption = "Allan deviation of the IMU errors" + (f" vs {name}" if name else
+        spec_name = None if spec is None else (spec.name or "IMU spec")
+        caption = "Allan deviation of the IMU errors" + (f" vs {spec_name}" if spec_name else
                                                          " (no IMU spec in the artefact)")
         fig.suptitle(caption if title is None else f"{title}: {caption}")
         p = Path(path)

@@ -68,9 +68,10 @@ def find_trajectories(eval_path: Path, evaluation: dict, reference: str | None =
         raise InputError(f"{len(files)} candidate files given for "
                          f"{len(evaluation['names'])} candidates in the evaluation")
     cands = [resolve(f, base) for f in files]
-    if ref is None or any(c is None for c in cands):
+    found = [c for c in cands if c is not None]
+    if ref is None or len(found) < len(cands):
         return None
-    return read_trajectory(ref), [read_trajectory(c) for c in cands]
+    return read_trajectory(ref), [read_trajectory(c) for c in found]
 
 
 def _aligned(t, trajs):
@@ -232,7 +233,7 @@ def plot_evaluation(path: str | os.PathLike, out: str | os.PathLike, *, kind: st
                "(thresholds shaded)")
     fig = plt.figure(figsize=(12, 13 if drawn == "evaluation" else 9), layout="constrained")
     try:
-        if drawn == "evaluation":
+        if found is not None:
             draw_comparison(fig, ev, found[0], found[1])
         else:
             draw_errors(fig, ev)

@@ -123,10 +123,10 @@ def draw_position(fig, traj) -> None:
     grid = fig.add_gridspec(3, 2, width_ratios=[1, 1.15])
     series = ((np.degrees(nav.lat), "latitude (deg)"), (np.degrees(nav.lon), "longitude (deg)"),
               (nav.depth, "depth (m)"))
-    first = None
+    axes: list = []
     for j, ((y, label), colour) in enumerate(zip(series, AXIS_COLOURS, strict=True)):
-        ax = fig.add_subplot(grid[j, 0], sharex=first)
-        first = first or ax
+        ax = fig.add_subplot(grid[j, 0], sharex=axes[0] if axes else None)
+        axes.append(ax)
         ax.plot(*thin(nav.t, y), color=colour, lw=1.0)
         ax.set_ylabel(label)
         ax.ticklabel_format(axis="y", useOffset=False)
@@ -136,7 +136,7 @@ def draw_position(fig, traj) -> None:
             ax.set_xlabel("time (s)")
         else:
             ax.tick_params(labelbottom=False)
-    first.set_title("(a) position")
+    axes[0].set_title("(a) position")
     north, east = local_north_east(nav.lat, nav.lon)
     ax3 = fig.add_subplot(grid[:, 1], projection="3d")
     e, n = thin(east, north)

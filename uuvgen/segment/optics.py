@@ -144,11 +144,11 @@ def dynamic_windows(vertices: np.ndarray, n: int, max_len: int) -> np.ndarray:
     cuts = np.unique(np.r_[np.asarray(vertices, np.int64), n])
     cuts = cuts[(cuts > 0) & (cuts <= n)]
     starts = np.r_[0, cuts[:-1]]
-    out = []
+    out: list[tuple[int, int]] = []
     for s, e in zip(starts, cuts, strict=True):
         k = max(int(np.ceil((e - s) / max_len)), 1)
         edges = np.round(np.linspace(s, e, k + 1)).astype(np.int64)
-        out.extend(zip(edges[:-1], edges[1:], strict=True))
+        out.extend(zip(edges[:-1].tolist(), edges[1:].tolist(), strict=True))
     return np.asarray([(s, e) for s, e in out if e > s], dtype=np.int64).reshape(-1, 2)
 
 
@@ -324,13 +324,13 @@ class PlaneSegmenter:
             if hi - lo <= 2.0 * thr:
                 coherent[int(c)] = mean
                 labels[m] = _label(mean, thr, self.labels)
-                for i in np.flatnonzero(m):
+                for i in np.flatnonzero(m).tolist():
                     states[i] = ("cluster", int(c), int(bins[i]))
         if coherent:
             # a noise window within one threshold of a coherent state belongs to it
             ids = np.asarray(list(coherent))
             centres = np.asarray([coherent[c] for c in ids])
-            for i in np.flatnonzero(clusters < 0):
+            for i in np.flatnonzero(clusters < 0).tolist():
                 d = np.abs(centres - self.window_features_[i])
                 j = int(np.argmin(d))
                 if d[j] < thr:

@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 import re
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -139,8 +140,9 @@ def read_table(path: Path) -> dict[str, np.ndarray]:
     return out
 
 
-def _fields(table: dict[str, np.ndarray], spec) -> dict[str, np.ndarray | None]:
-    out = {}
+def _fields(table: dict[str, np.ndarray], spec) -> dict[str, Any]:
+    """Field -> array (N or N x 3) of the columns in ``spec``, None when any is missing."""
+    out: dict[str, Any] = {}
     for name, columns in spec.items():
         names = [c for c, _ in columns]
         if all(n in table for n in names):
@@ -154,7 +156,6 @@ def _fields(table: dict[str, np.ndarray], spec) -> dict[str, np.ndarray | None]:
 def read(path: Path) -> Trajectory:
     """Read a CSV export back (uuvgen frames, SI); increments are rate x dt."""
     import json
-
 
     meta = json.loads((path / MARKER).read_text()) if (path / MARKER).is_file() else {}
     nav = Nav(**_fields(read_table(path / TRUTH_FILE), TRUTH_COLUMNS))

@@ -148,7 +148,6 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
 def _origin(path: Path) -> frames.LocalFrame:
     import json
 
-
     return frames.local_frame_from(json.loads((path / MARKER).read_text())["origin"], "enu")
 
 
@@ -156,7 +155,6 @@ def read(path: Path) -> Trajectory:
     """Read a EuRoC export back into uuvgen's frames. Only what EuRoC holds: the truth's
     position, attitude and velocity; the IMU's measured rates (increments = rate x dt)."""
     import json
-
 
     lf = _origin(path)
     t = from_ns(np.loadtxt(path / GT_CSV, delimiter=",", skiprows=1, usecols=0, dtype=np.int64,

@@ -69,7 +69,7 @@ def _open_writer(path: Path):
     try:
         return Writer(path, version=8)
     except TypeError:  # rosbags < 0.11 without the version keyword
-        return Writer(path)
+        return Writer(path)  # type: ignore[call-arg]
 
 
 def _stamp(ts, ns: int):

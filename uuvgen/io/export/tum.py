@@ -23,6 +23,7 @@ not the vehicle.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -57,8 +58,8 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
             "notes": notes}
 
 
-def read_header(path: Path) -> dict:
-    out = {}
+def read_header(path: Path) -> dict[str, Any]:
+    out: dict[str, Any] = {}
     with open(path, encoding="ascii") as f:
         for line in f:
             if not line.startswith("#"):
