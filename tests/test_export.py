@@ -548,6 +548,12 @@ def test_cli_export_and_errors(noisy, work):
     (work / "keep" / "precious.txt").write_text("x")
     r = uuvgen("export", run, "--format", "csv", "-o", work / "keep", "--force")
     assert r.returncode == 2 and (work / "keep" / "precious.txt").exists()
+    # the summary on stdout, its notes on stderr (TUM holds no IMU); -q prints neither
+    r = uuvgen("export", run, "-f", "tum", "-o", work / "n.txt", "--from", "0.5 min")
+    assert r.returncode == 0 and "window" in r.stdout and "30 .." in r.stdout
+    assert r.stderr.startswith("note: TUM holds poses only")
+    r = uuvgen("export", run, "-f", "tum", "-o", work / "n.txt", "--force", "-q")
+    assert r.returncode == 0 and r.stdout == "" and r.stderr == ""
     # a previous export is
     assert uuvgen("export", run, "-f", "csv", "-o", work / "csvdir", "-q").returncode == 0
     assert uuvgen("export", run, "-f", "csv", "-o", work / "csvdir", "-q", "--force").returncode == 0

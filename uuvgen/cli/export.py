@@ -86,6 +86,9 @@ def register(app: typer.Typer) -> None:
             print_json(result.to_json())
         elif not quiet:
             _print_summary(result)
+            err = console(stderr=True)
+            for note in result.notes:  # notes on stderr, as every command prints them
+                err.print(f"note: {note}")
 
 
 def _print_summary(r) -> None:
@@ -102,6 +105,4 @@ def _print_summary(r) -> None:
                   f"depth {o['origin_depth_m']:.3f} m ({o['world']})")
     t.add_row("[bold]output[/bold]", str(r.output))
     t.add_row("[bold]files[/bold]", ", ".join(r.files))
-    for note in r.notes:
-        t.add_row("[bold]note[/bold]", note)
     console().print(t)
