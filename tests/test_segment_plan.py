@@ -152,6 +152,8 @@ def test_segments_artefact_round_trip(tmp_path, table3_trial):
     back = read_segments(out)
     assert back.to_json() == result.to_json()
     assert back.params == json.loads(json.dumps(result.params))
+    # the trial logs u (generated): the segmenter analysed it, and the artefact says so
+    assert result.speed_source_used == back.speed_source_used == "u"
     assert back.source["sha256"] == result.source["sha256"] and len(back.source["sha256"]) == 64
     back.check_tiling()
     with open_artefact(out, "segments") as f:

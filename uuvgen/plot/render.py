@@ -81,8 +81,7 @@ def segment_signals(segments, traj) -> dict[str, np.ndarray]:
 
     w0, w1 = segments.window_s
     win = traj.nav.slice(*traj.nav.window_indices(w0, w1, what="trial", clip=True))
-    used = (segments.params or {}).get("speed_source_used", "auto")
-    speed, _ = win.speed("vel_n" if used == "vel_n" else "auto")
+    speed, _ = win.speed("vel_n" if segments.speed_source_used == "vel_n" else "auto")
     north, east = local_north_east(win.lat, win.lon)
     return {"t": win.t, "speed": speed, "north": north, "east": east,
             "depth": np.asarray(win.depth, float)}

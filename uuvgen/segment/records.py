@@ -81,6 +81,12 @@ class SegmentSet:
     def channel(self, name: str) -> list[Segment]:
         return getattr(self, name)
 
+    @property
+    def speed_source_used(self) -> str:
+        """The speed the segmenter analysed: ``"u"`` or ``"vel_n"`` (``"auto"`` for a
+        segments artefact that does not record it)."""
+        return str((self.params or {}).get("speed_source_used", "auto"))
+
     def check_tiling(self) -> None:
         """Raise ``ValueError`` unless every list tiles the window without gaps/overlaps."""
         t0, t1 = self.window_s
