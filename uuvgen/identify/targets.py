@@ -32,12 +32,14 @@ measured target. The result is a :class:`uuvgen.segment.plan.Plan` (a validated
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from uuvgen.data import Trajectory, euler_rates
-from uuvgen.model.channel import Dynamics, State, free_response
+from uuvgen.errors import InputError
+from uuvgen.model.channel import Dynamics, PiecewiseChannel, State, free_response
 from uuvgen.segment.plan import Plan, PlanPrecision, plan_document, validated_plan
 
 if TYPE_CHECKING:
@@ -99,6 +101,28 @@ def _solve(blocks: list[tuple[np.ndarray, np.ndarray, float]], prior: np.ndarray
     return sol
 
 
+@dataclass
+class _Samples:
+    """The trial over the plan's span, decimated: times, unwrapped heading, heading rate,
+    pitch, depth and speed |V^n|."""
+
+    t: np.ndarray
+    psi: np.ndarray
+    rate: np.ndarray
+    theta: np.ndarray
+    depth: np.ndarray
+    speed: np.ndarray
+
+
+@dataclass
+class _Span:
+    """The plan's segment starts, its end, and its initial state."""
+
+    starts: np.ndarray
+    end: float
+    start: Any          # the Mission's Start
+
+
 def retarget_plan(plan: Plan, trajectory: Trajectory, vehicle: Vehicle, *,
                   weights: dict[str, float] | None = None, ridge: float = 1e-4,
                   max_rate_hz: float = 1.0) -> Plan:
@@ -112,104 +136,117 @@ def retarget_plan(plan: Plan, trajectory: Trajectory, vehicle: Vehicle, *,
     """
     w = dict(DEFAULT_WEIGHTS)
     w.update(weights or {})
-    mission = plan.mission
-    segs = mission.segments
-    start = mission.start
-    t0 = start.time
+    segs = plan.mission.segments
+    start = plan.mission.start
     dur = np.array([seg.duration for seg in segs])
-    starts = t0 + np.r_[0.0, np.cumsum(dur)[:-1]]
-    end = float(t0 + dur.sum())
-    speed0 = start.speed
-    speeds_l, cur = [], speed0
+    span = _Span(start.time + np.r_[0.0, np.cumsum(dur)[:-1]], float(start.time + dur.sum()),
+                 start)
+    speeds_l, cur = [], start.speed
     for seg in segs:
         if seg.speed is not None:
             cur = seg.speed
         speeds_l.append(cur)
     speeds = np.asarray(speeds_l)
+    obs = _samples(trajectory, span, max_rate_hz)
     doc = plan_document(plan)
     rows = doc["segments"]
     p = RETARGETED
+    surge = Dynamics(vehicle.surge.zeta, vehicle.surge.omega_n)
+    if np.all(np.isfinite(obs.speed)):
+        speeds = _fit_speeds(surge, obs, span, speeds, w, ridge)
+        for r, v in zip(rows, speeds, strict=True):
+            r["speed"] = f"{v:.{p.speed}f} m/s"
+    if all(seg.yaw_rate is not None for seg in segs):
+        yaw = Dynamics(vehicle.yaw.zeta, vehicle.yaw.omega_n)
+        prior = np.array([seg.yaw_rate for seg in segs])
+        for r, v in zip(rows, _fit_yaw_rates(yaw, obs, span, prior, w, ridge), strict=True):
+            r["yaw_rate"] = f"{v * _DEG:.{p.yaw_rate}f} deg/s"
+    if all(seg.pitch is not None for seg in segs):
+        pitch = Dynamics(vehicle.pitch.zeta, vehicle.pitch.omega_n)
+        u_model = PiecewiseChannel(span.starts, speeds, [surge] * len(span.starts),
+                                   State(start.speed, 0.0)).evaluate(obs.t)[0]
+        prior = np.array([seg.pitch for seg in segs])
+        sol = _fit_pitches(pitch, obs, span, u_model, prior, w, ridge)
+        for r, v in zip(rows, sol, strict=True):
+            r["pitch"] = f"{v * _DEG:.{p.pitch}f} deg"
+    return validated_plan(doc, RETARGETED, "retargeted plan")
 
+
+def _samples(trajectory: Trajectory, span: _Span, max_rate_hz: float) -> _Samples:
+    """The trial's samples inside the plan's span, decimated to ``max_rate_hz``."""
     nav = trajectory.nav
     t_all = np.asarray(nav.t, float)
-    sel = (t_all >= t0 - 1e-9) & (t_all <= end + 1e-9)
+    sel = (t_all >= span.starts[0] - 1e-9) & (t_all <= span.end + 1e-9)
     idx = np.flatnonzero(sel)
     if len(idx) < 3:
-        raise ValueError("the trial has too few samples inside the plan's span")
+        raise InputError(f"the trial has {len(idx)} samples inside the plan's span "
+                         f"{span.starts[0]:g}..{span.end:g} s; retargeting needs at least 3")
     dt = float(np.median(np.diff(t_all[idx])))
     stride = max(1, int(round((1.0 / max_rate_hz) / dt))) if max_rate_hz else 1
     idx = idx[::stride]
     t = t_all[idx]
     att = np.asarray(nav.att, float)[idx]
     psi = np.unwrap(att[:, 2])
-    theta = att[:, 1]
-    depth = np.asarray(nav.depth, float)[idx]
     if nav.rate_b is not None and np.all(np.isfinite(nav.rate_b[idx])):
         rate = euler_rates(att, np.asarray(nav.rate_b, float)[idx])[2]
     else:
         rate = np.gradient(psi, t)
+    return _Samples(t=t, psi=psi, rate=rate, theta=att[:, 1],
+                    depth=np.asarray(nav.depth, float)[idx],
+                    speed=np.linalg.norm(np.asarray(nav.vel_n, float)[idx], axis=1))
 
-    # Speed settings: the surge channel is linear in them too (from its initial state).
-    surge = Dynamics(vehicle.surge.zeta, vehicle.surge.omega_n)
-    from uuvgen.model.channel import PiecewiseChannel
 
-    speed_obs = np.linalg.norm(np.asarray(nav.vel_n, float)[idx], axis=1)
-    if np.all(np.isfinite(speed_obs)):
-        free_u, _, free_ui = PiecewiseChannel(starts, np.zeros(len(starts)), [surge] * len(starts),
-                                              State(speed0, 0.0)).evaluate(t)
-        val, integ = _basis(surge, t, starts, end)
-        dist_obs = np.r_[0.0, np.cumsum(0.5 * (speed_obs[1:] + speed_obs[:-1]) * np.diff(t))]
-        # the basis integrals run from starts[0]; distance is counted from the first sample
-        integ = integ - integ[0]
-        free_ui = free_ui - free_ui[0]
-        speeds = _solve([(val, speed_obs - free_u, w["speed"]),
-                         (integ, dist_obs - free_ui, w["distance"])], speeds, ridge, w["speed"])
-        speeds = np.maximum(speeds, 0.0)
-        for r, v in zip(rows, speeds, strict=True):
-            r["speed"] = f"{v:.{p.speed}f} m/s"
+def _fit_speeds(surge: Dynamics, obs: _Samples, span: _Span, prior: np.ndarray,
+                w: dict[str, float], ridge: float) -> np.ndarray:
+    """Speed settings (m/s, >= 0): the surge channel is linear in them too (from its
+    initial state); fitted to the speed and the distance run."""
+    t, starts = obs.t, span.starts
+    free_u, _, free_ui = PiecewiseChannel(starts, np.zeros(len(starts)), [surge] * len(starts),
+                                          State(span.start.speed, 0.0)).evaluate(t)
+    val, integ = _basis(surge, t, starts, span.end)
+    dist_obs = np.r_[0.0, np.cumsum(0.5 * (obs.speed[1:] + obs.speed[:-1]) * np.diff(t))]
+    # the basis integrals run from starts[0]; distance is counted from the first sample
+    integ = integ - integ[0]
+    free_ui = free_ui - free_ui[0]
+    speeds = _solve([(val, obs.speed - free_u, w["speed"]),
+                     (integ, dist_obs - free_ui, w["distance"])], prior, ridge, w["speed"])
+    return np.maximum(speeds, 0.0)
 
-    has_yaw = all(seg.yaw_rate is not None for seg in segs)
-    has_pitch = all(seg.pitch is not None for seg in segs)
-    if has_yaw:
-        dyn = Dynamics(vehicle.yaw.zeta, vehicle.yaw.omega_n)
-        val, integ = _basis(dyn, t, starts, end)
-        prior = np.array([seg.yaw_rate for seg in segs])
-        heading0 = start.heading
-        # the plan's heading is the trial's at t0; match the unwrapped branch
-        psi0 = psi[0] + ((heading0 - psi[0] + math.pi) % (2 * math.pi) - math.pi)
-        r_new = _solve([(integ, psi - psi0, w["heading"]), (val, rate, w["yaw_rate"])],
-                       prior, ridge, w["yaw_rate"])
-        for r, v in zip(rows, r_new, strict=True):
-            r["yaw_rate"] = f"{v * _DEG:.{p.yaw_rate}f} deg/s"
-    if has_pitch:
-        pdyn = Dynamics(vehicle.pitch.zeta, vehicle.pitch.omega_n)
 
-        u_model = PiecewiseChannel(starts, speeds, [surge] * len(starts),
-                                   State(speed0, 0.0)).evaluate(t)[0]
-        pitch0 = start.pitch
-        free = PiecewiseChannel(starts, np.zeros(len(starts)), [pdyn] * len(starts),
-                                State(pitch0, 0.0)).evaluate(t)
-        val, integ = _basis(pdyn, t, starts, end)
-        prior = np.array([seg.pitch for seg in segs])
-        d0 = start.depth
-        th_c = np.zeros(len(t))
-        sol = prior
-        for _ in range(2):
-            # depth rate -u sin(theta) ~ -u (sin th_c + cos th_c (theta - th_c))
-            cw = u_model * np.cos(th_c)
-            const_rate = -u_model * (np.sin(th_c) - np.cos(th_c) * th_c) - cw * free[0]
-            # integrals over sample intervals: the exact integral of the basis times the
-            # interval's mean weight
-            d_int = np.diff(integ, axis=0)
-            wmid = 0.5 * (cw[1:] + cw[:-1])
-            cols = np.vstack([np.zeros((1, integ.shape[1])),
-                              np.cumsum(-wmid[:, None] * d_int, axis=0)])
-            free_int = np.r_[0.0, np.cumsum(0.5 * (const_rate[1:] + const_rate[:-1])
-                                            * np.diff(t))]
-            sol = _solve([(val, theta - free[0], w["pitch"]),
-                          (cols, depth - d0 - free_int, w["depth"])], prior, ridge,
-                         w["pitch"])
-            th_c = free[0] + val @ sol
-        for r, v in zip(rows, sol, strict=True):
-            r["pitch"] = f"{v * _DEG:.{p.pitch}f} deg"
-    return validated_plan(doc, RETARGETED, "retargeted plan")
+def _fit_yaw_rates(yaw: Dynamics, obs: _Samples, span: _Span, prior: np.ndarray,
+                   w: dict[str, float], ridge: float) -> np.ndarray:
+    """Yaw-rate targets (rad/s) fitted to the heading and the heading rate."""
+    val, integ = _basis(yaw, obs.t, span.starts, span.end)
+    psi = obs.psi
+    # the plan's heading is the trial's at t0; match the unwrapped branch
+    psi0 = psi[0] + ((span.start.heading - psi[0] + math.pi) % (2 * math.pi) - math.pi)
+    return _solve([(integ, psi - psi0, w["heading"]), (val, obs.rate, w["yaw_rate"])],
+                  prior, ridge, w["yaw_rate"])
+
+
+def _fit_pitches(pitch: Dynamics, obs: _Samples, span: _Span, u_model: np.ndarray,
+                 prior: np.ndarray, w: dict[str, float], ridge: float) -> np.ndarray:
+    """Pitch targets (rad) fitted to the pitch and the depth, the depth rate
+    -u sin(theta) linearised about the previous solution (two Gauss-Newton passes)."""
+    t, starts = obs.t, span.starts
+    free = PiecewiseChannel(starts, np.zeros(len(starts)), [pitch] * len(starts),
+                            State(span.start.pitch, 0.0)).evaluate(t)
+    val, integ = _basis(pitch, t, starts, span.end)
+    d0 = span.start.depth
+    th_c = np.zeros(len(t))
+    sol = prior
+    for _ in range(2):
+        # depth rate -u sin(theta) ~ -u (sin th_c + cos th_c (theta - th_c))
+        cw = u_model * np.cos(th_c)
+        const_rate = -u_model * (np.sin(th_c) - np.cos(th_c) * th_c) - cw * free[0]
+        # integrals over sample intervals: the exact integral of the basis times the
+        # interval's mean weight
+        d_int = np.diff(integ, axis=0)
+        wmid = 0.5 * (cw[1:] + cw[:-1])
+        cols = np.vstack([np.zeros((1, integ.shape[1])),
+                          np.cumsum(-wmid[:, None] * d_int, axis=0)])
+        free_int = np.r_[0.0, np.cumsum(0.5 * (const_rate[1:] + const_rate[:-1]) * np.diff(t))]
+        sol = _solve([(val, obs.theta - free[0], w["pitch"]),
+                      (cols, obs.depth - d0 - free_int, w["depth"])], prior, ridge, w["pitch"])
+        th_c = free[0] + val @ sol
+    return sol
