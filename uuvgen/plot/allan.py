@@ -96,7 +96,7 @@ def imu_errors(traj) -> tuple[np.ndarray, np.ndarray, float]:
     imu = traj.imu
     if imu is None:
         raise InputError("the trajectory has no /imu group: no Allan deviation to plot")
-    dt = float(traj.attrs.get("dt", np.median(np.diff(imu.t))))
+    dt = traj.dt
     eg = np.asarray(imu.dtheta) - np.asarray(imu.dtheta_true)
     ea = np.asarray(imu.dv) - np.asarray(imu.dv_true)
     if not (np.any(eg) or np.any(ea)):
@@ -113,7 +113,7 @@ def plot_allan(traj, path: str | os.PathLike, *, spec=None, title: str | None = 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from uuvgen.io.export import imu_spec
+    from uuvgen.io.export.common import imu_spec
 
     eg, ea, dt = imu_errors(traj)
     spec = spec if spec is not None else imu_spec(traj)
@@ -140,8 +140,8 @@ def plot_allan(traj, path: str | os.PathLike, *, spec=None, title: str | None = 
             ax.set_title(f"{name} errors")
             ax.grid(which="both", alpha=0.3)
             ax.legend(fontsize=7)
-        name = None if spec is None else (spec.name or "IMU spec")
-        caption = "Allan deviation of the IMU errors" + (f" vs {name}" if name else
+        spec_name = None if spec is None else (spec.name or "IMU spec")
+        caption = "Allan deviation of the IMU errors" + (f" vs {spec_name}" if spec_name else
                                                          " (no IMU spec in the artefact)")
         fig.suptitle(caption if title is None else f"{title}: {caption}")
         p = Path(path)

@@ -25,11 +25,13 @@ from __future__ import annotations
 import math
 import re
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from uuvgen.data import Commands, ImuData, Nav, Trajectory
 from uuvgen.errors import InputError
+from uuvgen.io.export.common import MARKER, provenance, write_marker
 
 TRUTH_FILE, IMU_FILE, COMMANDS_FILE = "truth.csv", "imu.csv", "commands.csv"
 
@@ -94,7 +96,6 @@ def _write_table(path: Path, headers: list[str], data: np.ndarray, block: int = 
 def write(traj: Trajectory, path: Path, *, frame: str = "ned", source: str | None = None,
           progress=None) -> dict:
     """Write the CSV directory at ``path`` (created here)."""
-    from uuvgen.io.export import imu_dt, provenance, write_marker
 
     path.mkdir()
     files, counts = [], {}
@@ -117,7 +118,7 @@ def write(traj: Trajectory, path: Path, *, frame: str = "ned", source: str | Non
         "format": "csv", "frames": {"navigation": "NED", "body": "FRD (x forward, y starboard, "
                                                                   "z down)"},
         "angles": "degrees; heading clockwise from north in [0, 360)",
-        "imu_dt_s": imu_dt(traj) if traj.imu is not None else None,
+        "imu_dt_s": traj.dt if traj.imu is not None else None,
         "window_s": [float(traj.nav.t[0]), float(traj.nav.t[-1])],
         "provenance": provenance(traj, source)}))
     return {"files": files, "counts": counts, "notes": notes}
@@ -139,8 +140,9 @@ def read_table(path: Path) -> dict[str, np.ndarray]:
     return out
 
 
-def _fields(table: dict[str, np.ndarray], spec) -> dict[str, np.ndarray | None]:
-    out = {}
+def _fields(table: dict[str, np.ndarray], spec) -> dict[str, Any]:
+    """Field -> array (N or N x 3) of the columns in ``spec``, None when any is missing."""
+    out: dict[str, Any] = {}
     for name, columns in spec.items():
         names = [c for c, _ in columns]
         if all(n in table for n in names):
@@ -154,8 +156,6 @@ def _fields(table: dict[str, np.ndarray], spec) -> dict[str, np.ndarray | None]:
 def read(path: Path) -> Trajectory:
     """Read a CSV export back (uuvgen frames, SI); increments are rate x dt."""
     import json
-
-    from uuvgen.io.export import MARKER
 
     meta = json.loads((path / MARKER).read_text()) if (path / MARKER).is_file() else {}
     nav = Nav(**_fields(read_table(path / TRUTH_FILE), TRUTH_COLUMNS))

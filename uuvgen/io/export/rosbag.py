@@ -39,6 +39,7 @@ import numpy as np
 from uuvgen.data import ImuData, Nav, Trajectory
 from uuvgen.errors import InputError, UsageError
 from uuvgen.io.export import frames
+from uuvgen.io.export.common import imu_spec
 
 IMU_TOPIC = "/imu/data_raw"
 ODOM_TOPIC = "/ground_truth/odom"
@@ -52,7 +53,7 @@ def require() -> None:
     try:
         import rosbags  # noqa: F401
     except ImportError:
-        raise UsageError("--format rosbag needs the rosbags library: "
+        raise UsageError("format rosbag needs the rosbags library: "
                          "pip install 'uuvgen[ros]' (or pip install 'rosbags>=0.10')") from None
 
 
@@ -68,7 +69,7 @@ def _open_writer(path: Path):
     try:
         return Writer(path, version=8)
     except TypeError:  # rosbags < 0.11 without the version keyword
-        return Writer(path)
+        return Writer(path)  # type: ignore[call-arg]
 
 
 def _stamp(ts, ns: int):
@@ -79,7 +80,6 @@ def _stamp(ts, ns: int):
 def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | None = None,
           progress=None) -> dict:
     """Write the bag directory at ``path`` (created by the writer)."""
-    from uuvgen.io.export import imu_dt, imu_spec
     from uuvgen.io.export.euroc import to_ns
     from uuvgen.nav import earth
 
@@ -88,7 +88,7 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
     T = ts.types
     nav = traj.nav
     if np.any(np.asarray(nav.t) < 0) or (traj.imu is not None and np.any(traj.imu.t < 0)):
-        raise InputError("rosbag: time stamps must be >= 0 s (shift the window with --from)")
+        raise InputError("rosbag: time stamps must be >= 0 s (start the window at t0 >= 0 s)")
     lf = frames.local_frame_for(nav, frame)
     world_id, body_id = FRAME_IDS[frame]
     origin = lf.describe()
@@ -119,7 +119,7 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
         ns_imu = to_ns(imu.t)
         imu_rows = len(imu.t)
         spec = imu_spec(traj)
-        dt = imu_dt(traj)
+        dt = traj.dt
         cov_w = np.zeros(9)
         cov_a = np.zeros(9)
         if spec is not None:
