@@ -46,7 +46,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import (
     BeforeValidator,
@@ -57,7 +57,7 @@ from pydantic import (
     model_validator,
 )
 
-from uuvgen.config.base import Model
+from uuvgen.config.base import Model, Name, Text
 from uuvgen.config.units import parse_quantity
 
 Vec3 = tuple[float, float, float]
@@ -132,20 +132,33 @@ def axes_quantity(
     ]
 
 
-# Per-axis field types, SI inside.
-SignedRate3 = axes_quantity("rad/s", "angular rate", sign="any")
-Rate3 = axes_quantity("rad/s", "angular rate")
-SignedAccel3 = axes_quantity("m/s**2", "acceleration", sign="any")
-Accel3 = axes_quantity("m/s**2", "acceleration")
-AngleRandomWalk3 = axes_quantity("rad/s**0.5", "angle random walk")
-VelocityRandomWalk3 = axes_quantity("m/s**1.5", "velocity random walk")
-RateRandomWalk3 = axes_quantity("rad/s**1.5", "rate random walk")
-AccelRandomWalk3 = axes_quantity("m/s**2.5", "acceleration random walk")
-CorrelationTime3 = axes_quantity("s", "correlation time", sign=">0")
-ScaleFactor3 = axes_quantity(
-    "dimensionless", "scale-factor error", sign="any", display_unit="ppm", per_display_unit=1e-6
-)
-Misalignment3 = axes_quantity("rad", "axis non-orthogonality", sign="any")
+# Per-axis field types, SI inside (plain 3-tuples to a type checker).
+if TYPE_CHECKING:
+    SignedRate3 = Vec3
+    Rate3 = Vec3
+    SignedAccel3 = Vec3
+    Accel3 = Vec3
+    AngleRandomWalk3 = Vec3
+    VelocityRandomWalk3 = Vec3
+    RateRandomWalk3 = Vec3
+    AccelRandomWalk3 = Vec3
+    CorrelationTime3 = Vec3
+    ScaleFactor3 = Vec3
+    Misalignment3 = Vec3
+else:
+    SignedRate3 = axes_quantity("rad/s", "angular rate", sign="any")
+    Rate3 = axes_quantity("rad/s", "angular rate")
+    SignedAccel3 = axes_quantity("m/s**2", "acceleration", sign="any")
+    Accel3 = axes_quantity("m/s**2", "acceleration")
+    AngleRandomWalk3 = axes_quantity("rad/s**0.5", "angle random walk")
+    VelocityRandomWalk3 = axes_quantity("m/s**1.5", "velocity random walk")
+    RateRandomWalk3 = axes_quantity("rad/s**1.5", "rate random walk")
+    AccelRandomWalk3 = axes_quantity("m/s**2.5", "acceleration random walk")
+    CorrelationTime3 = axes_quantity("s", "correlation time", sign=">0")
+    ScaleFactor3 = axes_quantity(
+        "dimensionless", "scale-factor error", sign="any", display_unit="ppm", per_display_unit=1e-6
+    )
+    Misalignment3 = axes_quantity("rad", "axis non-orthogonality", sign="any")
 
 
 class _SensorErrors(Model):
@@ -267,10 +280,10 @@ class ImuSpec(Model):
     """An IMU error specification (one YAML file); a missing sensor is error free."""
 
     schema_version: Literal[1]
-    name: str | None = Field(None, description="short name of this IMU")
-    source: str | None = Field(None, description="where the figures come from (data sheet, paper)")
-    gyro: GyroErrors = Field(default_factory=GyroErrors)
-    accel: AccelErrors = Field(default_factory=AccelErrors)
+    name: Name | None = Field(None, description="short name of this IMU")
+    source: Text | None = Field(None, description="where the figures come from (data sheet, paper)")
+    gyro: GyroErrors = Field(default_factory=lambda: GyroErrors.model_validate({}))
+    accel: AccelErrors = Field(default_factory=lambda: AccelErrors.model_validate({}))
 
     @field_validator("gyro", "accel", mode="before")
     @classmethod

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from uuvgen.config.base import Model
+from uuvgen.config.base import Model, Name, Text
 from uuvgen.config.units import Angle, AngularRate, Duration, Frequency, Length, Speed
 
 
@@ -26,13 +27,34 @@ class Start(Model):
 
     @model_validator(mode="after")
     def _ranges(self):
-        import math
-
         if abs(self.lat) > math.radians(89.0):
             raise ValueError("lat must be within +-89 deg (navigation frame singular at the poles)")
         if self.speed < 0:
             raise ValueError("speed must be >= 0 m/s")
+        _within("time", self.time, MAX_TIME_S, "s", 1.0)
+        _within("lon", self.lon, math.radians(360.0), "deg", math.radians(1.0))
+        _within("heading", self.heading, math.radians(720.0), "deg", math.radians(1.0))
+        _within("roll", self.roll, math.radians(180.0), "deg", math.radians(1.0))
+        if not abs(self.pitch) < math.pi / 2:
+            raise ValueError(f"pitch must be within (-90, 90) deg (got {math.degrees(self.pitch):g} deg)")
+        if not -1000.0 <= self.depth <= 12000.0:
+            raise ValueError(f"depth must be within [-1000, 12000] m (got {self.depth:g} m)")
+        _within("speed", self.speed, MAX_SPEED_MPS, "m/s", 1.0)
         return self
+
+
+# Ranges of the mission's values: far beyond any vehicle, well inside what the models and
+# the time axis can represent (uuvgen.config.limits explains the others).
+MAX_TIME_S = 1e10          # |start.time|: 317 years (a Unix time is 1.8e9 s)
+MAX_DURATION_S = 1e10      # a segment
+MAX_SPEED_MPS = 1000.0     # speed settings (a fast torpedo does 100 m/s)
+MAX_RATE_RAD_S = 10.0      # a yaw-rate target (573 deg/s)
+
+
+def _within(field: str, value: float, limit: float, unit: str, per_unit: float) -> None:
+    if not abs(value) <= limit:
+        raise ValueError(f"{field} must be within +-{limit / per_unit:g} {unit} "
+                         f"(got {value / per_unit:g} {unit})")
 
 
 class Segment(Model):
@@ -45,13 +67,15 @@ class Segment(Model):
     stern: Angle | None = None
     yaw_rate: AngularRate | None = None
     pitch: Angle | None = None
-    note: str | None = None
+    note: Text | None = None
 
     @field_validator("duration")
     @classmethod
     def _positive(cls, v: float) -> float:
         if not v > 0:
             raise ValueError(f"duration must be > 0 s (got {v:g} s)")
+        if v > MAX_DURATION_S:
+            raise ValueError(f"duration must be <= {MAX_DURATION_S:g} s (got {v:g} s)")
         return v
 
     @model_validator(mode="after")
@@ -62,16 +86,26 @@ class Segment(Model):
             raise ValueError("give stern or pitch, not both")
         if self.speed is not None and self.speed < 0:
             raise ValueError("speed must be >= 0 m/s")
+        if self.speed is not None:
+            _within("speed", self.speed, MAX_SPEED_MPS, "m/s", 1.0)
+        for field in ("rudder", "stern"):
+            value = getattr(self, field)
+            if value is not None:
+                _within(field, value, math.pi, "deg", math.radians(1.0))
+        if self.yaw_rate is not None:
+            _within("yaw_rate", self.yaw_rate, MAX_RATE_RAD_S, "deg/s", math.radians(1.0))
+        if self.pitch is not None and not abs(self.pitch) < math.pi / 2:
+            raise ValueError(f"pitch must be within (-90, 90) deg (got {math.degrees(self.pitch):g} deg)")
         return self
 
 
 class Mission(Model):
     schema_version: Literal[1]
-    name: str
+    name: Name
     vehicle: str | None = Field(None, description="vehicle file, relative to this file")
     imu: str | None = Field(None, description="IMU spec file, relative to this file; absent = ideal")
     rate: Frequency
-    seed: int = 0
+    seed: int = Field(0, ge=0, lt=2**63, description="noise seed, 0 <= seed < 2**63")
     gravity: Literal["constant", "wgs84"] = "constant"
     start: Start
     segments: list[Segment] = Field(min_length=1)

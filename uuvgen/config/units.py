@@ -19,6 +19,8 @@ from typing import Annotated, Any
 
 from pydantic import BeforeValidator, PlainSerializer, WithJsonSchema
 
+from uuvgen.config.limits import check_quantity_text, shown
+
 _SQRT = re.compile(r"sqrt\(([^()]*)\)")
 _GRAVITY_PREFIXED = re.compile(r"(?<![A-Za-z_])(u|µ|μ|m)g(?![A-Za-z_0-9])")
 
@@ -28,6 +30,7 @@ def registry():
     """The shared pint registry (cached on disk by pint after the first run: start-up cost)."""
     import pint
 
+    ureg: Any
     try:
         ureg = pint.UnitRegistry(cache_folder=":auto:")
     except Exception:  # an unwritable cache folder must not stop the tool
@@ -61,7 +64,7 @@ def _unit_factor(unit_text: str, si_unit: str) -> float:
     key = f"{unit_text}\x1f{si_unit}"
     if key in cache:
         return cache[key]
-    factor = _to_si(_pint_quantity(unit_text, f"unit {unit_text!r}"), si_unit)
+    factor = _to_si(_pint_quantity(unit_text, f"unit {shown(unit_text)}"), si_unit)
     cache[key] = factor
     _save_disk_cache(cache)
     return factor
@@ -123,6 +126,8 @@ def _to_si(q, si_unit: str) -> float:
         raise ValueError(f"missing unit: expected a quantity in units of {si_unit}")
     try:
         value = float(q.to(si_unit).magnitude)
+    except OverflowError:
+        raise ValueError(f"expected a finite quantity in units of {si_unit}") from None
     except Exception:
         raise ValueError(f"wrong kind of unit: expected units of {si_unit}, got {q.units:~}") from None
     return _finite(value, si_unit)
@@ -144,6 +149,7 @@ def parse_quantity(value: Any, si_unit: str) -> float:
     """
     if isinstance(value, bool) or not isinstance(value, str):
         raise ValueError(f"expected a quantity with units of {si_unit}, like \"1 {si_unit}\"")
+    check_quantity_text(value)
     m = _NUMBER_UNIT.match(value)
     if m is not None:
         if not m.group(2):
@@ -153,7 +159,7 @@ def parse_quantity(value: Any, si_unit: str) -> float:
         except ValueError as exc:
             if not str(exc).startswith("cannot read unit"):
                 raise
-    return _to_si(_pint_quantity(value, f"{value!r} as a quantity"), si_unit)
+    return _to_si(_pint_quantity(value, f"{shown(value)} as a quantity"), si_unit)
 
 
 def quantity(si_unit: str, description: str):
