@@ -10,17 +10,23 @@ Library use::
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from uuvgen.config.loader import load, read_yaml, validate
+from uuvgen.config.limits import check_name, check_text, shown, shown_path, vehicle_problems
+from uuvgen.config.loader import load, read_bounded, read_yaml, validate
 from uuvgen.config.mission import Mission
 from uuvgen.config.vehicle import Vehicle
 from uuvgen.data import Commands, ImuData, Nav, Trajectory
 from uuvgen.errors import ConfigError
 from uuvgen.nav import earth
+
+if TYPE_CHECKING:
+    from uuvgen.config.imu import ImuSpec
 
 MODELS = ("laav", "psins")
 
@@ -31,7 +37,7 @@ class Inputs:
 
     mission: Mission
     vehicle: Vehicle
-    imu: object  # uuvgen.config.imu.ImuSpec
+    imu: ImuSpec
     mission_path: str
     vehicle_path: str
     imu_path: str | None
@@ -57,12 +63,14 @@ def load_inputs(mission_path: str | Path, vehicle: str | Path | None = None,
     mpath = Path(mission_path)
     data, mtext = read_yaml(mpath)
     mission = validate(Mission, data, str(mpath))
-    updates = {}
+    updates: dict[str, float | int] = {}
     if rate_hz is not None:
-        if not rate_hz > 0:
-            raise ConfigError(f"--rate: must be > 0 Hz (got {rate_hz:g})")
+        if not (math.isfinite(rate_hz) and rate_hz > 0):
+            raise ConfigError(f"rate: must be a finite rate > 0 Hz (got {rate_hz:g} Hz)")
         updates["rate"] = float(rate_hz)
     if seed is not None:
+        if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or not 0 <= seed < 2**63:
+            raise ConfigError(f"seed: must be an integer in [0, 2**63) (got {shown(seed)})")
         updates["seed"] = int(seed)
     if updates:
         mission = mission.model_copy(update=updates)
@@ -73,8 +81,8 @@ def load_inputs(mission_path: str | Path, vehicle: str | Path | None = None,
     else:
         raise ConfigError(f"{mpath}: vehicle: required key is missing "
                           "(name a vehicle file in the mission or pass --vehicle)")
-    if vehicle is None and not vpath.is_file():
-        raise ConfigError(f"{mpath}: vehicle: {vpath}: no such file (paths are relative to the mission)")
+    if vehicle is None:
+        _readable(mpath, "vehicle", vpath)
     veh, vtext = load(Vehicle, vpath)
     if imu is not None and str(imu).lower() == "none":
         ipath, spec, itext = None, ImuSpec.ideal(), None
@@ -83,12 +91,45 @@ def load_inputs(mission_path: str | Path, vehicle: str | Path | None = None,
             _resolve(mpath, mission.imu) if mission.imu is not None else None)
         if ref is None:
             ipath, spec, itext = None, ImuSpec.ideal(), None
-        elif imu is None and not ref.is_file():
-            raise ConfigError(f"{mpath}: imu: {ref}: no such file (paths are relative to the mission)")
         else:
+            if imu is None:
+                _readable(mpath, "imu", ref)
             spec, itext = load(ImuSpec, ref)
             ipath = str(ref)
     return Inputs(mission, veh, spec, str(mpath), str(vpath), ipath, mtext, vtext, itext)
+
+
+def _readable(mission_path: Path, key: str, path: Path) -> None:
+    """A file named in the mission must be readable; the error names the mission's key."""
+    if os.path.isfile(path):
+        return
+    try:
+        read_bounded(path, f"a {key} YAML file")
+    except ConfigError as exc:
+        raise ConfigError(f"{shown_path(mission_path)}: {key}: {exc} "
+                          "(paths are relative to the mission)") from None
+
+
+def check_inputs(inputs: Inputs) -> None:
+    """Refuse, before anything is allocated, a run the model cannot compute or the machine
+    cannot hold: implausible vehicle values (naming the YAML field), fewer than two samples,
+    more samples than memory, a start time too large to resolve the sample interval."""
+    veh = inputs.vehicle
+    vsource = shown_path(inputs.vehicle_path)
+    for field, text in (("name", veh.name), ("description", veh.description)):
+        if text is not None:
+            try:
+                (check_name if field == "name" else check_text)(text)
+            except ValueError as exc:
+                raise ConfigError(f"{vsource}: {field}: {exc}") from None
+    speeds = [inputs.mission.start.speed] + [s.speed for s in inputs.mission.segments
+                                             if s.speed is not None]
+    problems = vehicle_problems(veh, speeds)
+    if problems:
+        field, what = problems[0]
+        more = f" [+{len(problems) - 1} more]" if len(problems) > 1 else ""
+        raise ConfigError(f"{vsource}: {field}: {what}{more}")
+    _check_size(inputs.mission, shown_path(inputs.mission_path))
 
 
 def build_motion(inputs: Inputs, model: str = "laav", transition_s: float | None = None):
@@ -114,21 +155,73 @@ def build_motion(inputs: Inputs, model: str = "laav", transition_s: float | None
 BYTES_PER_SAMPLE = 400  # peak memory per IMU sample, measured (1.3 GB for 3.6 M samples)
 
 
-def _check_size(mission: Mission, source: str) -> None:
-    """Refuse a run that cannot fit in memory, before allocating anything."""
-    import os
+def _available_memory() -> float:
+    """Bytes this process may use: physical memory, lowered by a cgroup limit or RLIMIT_AS."""
+    import resource
 
-    samples = mission.duration * mission.rate
     try:
-        available = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+        avail = float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
     except (ValueError, OSError, AttributeError):
-        available = 64 * 2**30
+        avail = 64.0 * 2**30
+    try:
+        text = Path("/sys/fs/cgroup/memory.max").read_text().strip()
+        if text.isdigit():
+            avail = min(avail, float(text))
+    except OSError:
+        pass
+    try:
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if soft != resource.RLIM_INFINITY and soft > 0:
+            avail = min(avail, float(soft))
+    except (ValueError, OSError):
+        pass
+    return avail
+
+
+def _check_size(mission: Mission, source: str) -> None:
+    """Refuse a run that cannot fit in memory or has fewer than two samples, before
+    allocating anything. The sample count is computed in floating point (a duration of
+    5e300 s must not become an integer first)."""
+    duration, rate = mission.duration, mission.rate
+    samples = duration * rate
+    if not math.isfinite(samples):
+        raise ConfigError(f"{source}: rate: {duration:g} s at {rate:g} Hz is not a finite number "
+                          "of samples")
+    if math.floor(samples + 1e-9) < 1:
+        raise ConfigError(
+            f"{source}: rate: {rate:g} Hz over the {duration:g} s mission gives one sample; "
+            f"at least two are needed (a rate >= {1.0 / duration:.4g} Hz)")
+    available = _available_memory()
     need = samples * BYTES_PER_SAMPLE
     if need > 0.8 * available:
         raise ConfigError(
-            f"{source}: rate: {mission.duration:g} s at {mission.rate:g} Hz is {samples:.3g} samples, "
-            f"about {need / 2**30:.1f} GiB; this machine has {available / 2**30:.1f} GiB "
+            f"{source}: rate: {duration:g} s at {rate:g} Hz is {samples:.3g} samples, "
+            f"about {need / 2**30:.3g} GiB; this machine allows {available / 2**30:.1f} GiB "
             "(lower the rate or split the mission)")
+    t0 = mission.start.time
+    if np.spacing(abs(t0) + duration) > 1e-3 / rate:
+        raise ConfigError(f"{source}: start.time: {t0:g} s is too large to resolve the "
+                          f"{1.0 / rate:g} s sample interval")
+
+
+class _NonFinite:
+    """Refuses output that holds NaN or inf (the model overflowed on extreme values)."""
+
+    def __init__(self, inputs: Inputs):
+        self.inputs = inputs
+
+    def check(self, what: str, *arrays: np.ndarray, first_row: int = 0) -> None:
+        for a in arrays:
+            ok = np.isfinite(a)
+            if not ok.all():
+                bad = np.argwhere(~ok)[0]
+                row = first_row + int(bad[0])
+                dt = 1.0 / self.inputs.mission.rate
+                raise ConfigError(
+                    f"{shown_path(self.inputs.vehicle_path)} with "
+                    f"{shown_path(self.inputs.mission_path)}: the model gives non-finite {what} "
+                    f"from sample {row} (t = {row * dt:g} s); the vehicle or mission values are "
+                    "outside what it can compute (no output written)")
 
 
 def _attrs(inputs: Inputs, model: str, motion, nodes: int) -> dict:
@@ -165,11 +258,16 @@ def _synthesize(inputs: Inputs, model: str, transition_s, progress, sink=None):
     from uuvgen.nav.synthesis import synthesize
 
     mission = inputs.mission
-    _check_size(mission, inputs.mission_path)
-    motion, table = build_motion(inputs, model, transition_s)
-    s = synthesize(motion, mission.start.lat, mission.start.lon, mission.start.depth,
-                   mission.rate, mission.duration, mission.gravity, earth.G_PAPER,
-                   progress=progress, sink=sink)
+    try:
+        motion, table = build_motion(inputs, model, transition_s)
+        s = synthesize(motion, mission.start.lat, mission.start.lon, mission.start.depth,
+                       mission.rate, mission.duration, mission.gravity, earth.G_PAPER,
+                       progress=progress, sink=sink)
+    except (OverflowError, FloatingPointError, ZeroDivisionError) as exc:
+        raise ConfigError(f"{shown_path(inputs.vehicle_path)} with "
+                          f"{shown_path(inputs.mission_path)}: the model overflows "
+                          f"({type(exc).__name__}: {exc}); the vehicle or mission values are "
+                          "outside what it can compute") from None
     return motion, table, s
 
 
@@ -179,9 +277,14 @@ def generate(inputs: Inputs, model: str = "laav", transition_s: float | None = N
     from uuvgen.nav.errors import apply_imu_errors
 
     mission = inputs.mission
+    check_inputs(inputs)
     motion, table, s = _synthesize(inputs, model, transition_s, progress)
     dt = 1.0 / mission.rate
     dtheta, dv = apply_imu_errors(s.dtheta, s.dv, dt, inputs.imu, mission.seed)
+    finite = _NonFinite(inputs)
+    finite.check("truth (attitude, velocity, rates)", s.att, s.vel_n, s.rate_b, s.speed)
+    finite.check("positions", s.lat, s.lon, s.depth)
+    finite.check("IMU increments", s.dtheta, s.dv, dtheta, dv)
     vel_b = np.zeros((len(s.t), 3))
     vel_b[:, 0] = s.speed
     t = s.t + mission.start.time
@@ -206,18 +309,24 @@ def generate_to_file(inputs: Inputs, path, model: str = "laav",
     from uuvgen.nav.errors import apply_imu_errors
 
     mission = inputs.mission
+    check_inputs(inputs)  # before the file and its datasets are created
     dt = 1.0 / mission.rate
     n = int(np.floor(mission.duration * mission.rate + 1e-9)) + 1
     stats = _StreamStats()
+    finite = _NonFinite(inputs)
     with TrajectoryStream(path, n, force=force) as out:
         def sink(first, att, vel_n, rate_b, speed):
+            finite.check("truth (attitude, velocity, rates)", att, vel_n, rate_b, speed,
+                         first_row=first)
             out.write_truth_rows(first, att, vel_n, rate_b, speed)
             stats.add(first, att, speed)
 
         motion, table, s = _synthesize(inputs, model, transition_s, progress, sink)
+        finite.check("positions", s.lat, s.lon, s.depth)
         t = s.t + mission.start.time
         out.write_positions(t, s.lat, s.lon, s.depth)
         dtheta, dv = apply_imu_errors(s.dtheta, s.dv, dt, inputs.imu, mission.seed)
+        finite.check("IMU increments", s.dtheta, s.dv, dtheta, dv)
         out.write_imu(t[1:], dt, dtheta, dv, s.dtheta, s.dv)
         out.write_commands(_commands(table, mission.start.time))
         out.set_attrs(_attrs(inputs, model, motion, s.nodes))
@@ -230,7 +339,7 @@ class _StreamStats:
     def __init__(self):
         self.next_row = 0
         self.speed_sum = 0.0
-        self.speed_ends = [None, None]
+        self.speed_ends: list[float | None] = [None, None]
         self.max_roll = 0.0
         self.max_pitch = 0.0
         self.last_heading = 0.0
@@ -250,7 +359,8 @@ class _StreamStats:
         self.next_row = first + skip + len(speed)
 
     def summary(self, attrs, t, lat, lon, depth, dt, path) -> dict:
-        distance = dt * (self.speed_sum - 0.5 * (self.speed_ends[0] + self.speed_ends[1]))
+        first, last = self.speed_ends
+        distance = dt * (self.speed_sum - 0.5 * ((first or 0.0) + (last or 0.0)))
         return _summary_dict(attrs, t, lat, lon, depth, distance, self.max_roll, self.max_pitch,
                              self.last_heading, len(t) - 1, path)
 

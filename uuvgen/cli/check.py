@@ -17,6 +17,7 @@ def register(app: typer.Typer) -> None:
         measured: bool = typer.Option(False, "--measured",
                                       help="Integrate the measured increments (with errors)."),
         as_json: bool = typer.Option(False, "--json", help="Print the report as JSON on stdout."),
+        quiet: bool = typer.Option(False, "-q", "--quiet", help="Print nothing on success."),
     ) -> None:
         """Re-integrate the IMU increments with a strapdown INS and compare to the truth.
 
@@ -33,6 +34,8 @@ def register(app: typer.Typer) -> None:
         report["file"] = str(run)
         if as_json:
             print_json(report)
+            return
+        if quiet:
             return
         from rich.table import Table
 

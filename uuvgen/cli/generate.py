@@ -34,8 +34,9 @@ def register(app: typer.Typer) -> None:
         rate: str | None = typer.Option(None, "--rate", help="Sample rate, e.g. '1 kHz' (overrides the mission's)."),
         seed: int | None = typer.Option(None, "--seed", help="Noise seed (overrides the mission's)."),
         model: str = typer.Option("laav", "--model", help="Motion model: laav or psins (the paper's baseline)."),
-        transition: float | None = typer.Option(
-            None, "--transition", help="psins model: roll/pitch ramp time, s (default 10)."),
+        transition: str | None = typer.Option(
+            None, "--transition", help="psins model: roll/pitch ramp time, e.g. '10 s' "
+                                       "(bare: seconds; default 10 s)."),
         force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
         as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON on stdout."),
         quiet: bool = typer.Option(False, "-q", "--quiet", help="Print nothing on success."),
@@ -49,7 +50,7 @@ def register(app: typer.Typer) -> None:
         out = output if output is not None else Path(mission.stem + ".h5")
         check_output_path(out, force)
         inputs = load_inputs(mission, vehicle=vehicle, imu=imu, rate_hz=cli_quantity(rate, "Hz", "--rate"), seed=seed)
-        info = _run(inputs, out, model, transition, force)
+        info = _run(inputs, out, model, cli_quantity(transition, "s", "--transition"), force)
         if as_json:
             print_json(info)
         elif not quiet:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from uuvgen.cli.common import console, guarded, print_json
+from uuvgen.cli.common import cli_quantity, console, guarded, print_json
 
 HELP = """Import a trial log (CSV, unit-suffixed column names) as a trajectory artefact.
 
@@ -19,6 +19,8 @@ Examples:
   uuvgen import glider.csv --drop-invalid --map vn_mps=vn_lmc_mps --map ve_mps=ve_lmc_mps
 
   uuvgen import sentinel.csv --range pitch_deg=-45:45 --drop-invalid --json
+
+  uuvgen import glider.csv --max-gap "2 h"                     # accept longer dropouts
 """
 
 
@@ -82,18 +84,27 @@ def register(app: typer.Typer) -> None:
         ranges: list[str] | None = typer.Option(
             None, "--range", help="QUANTITY=LO:HI: replace a valid range (repeatable), "
                                   "e.g. pitch_deg=-45:45."),
+        max_gap: str | None = typer.Option(
+            None, "--max-gap", help="Largest accepted gap between two time stamps, e.g. '2 h' "
+                                    "(bare: seconds; default: 1000 median intervals, at least "
+                                    "10 min)."),
         force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
         as_json: bool = typer.Option(False, "--json", help="Print the import report as JSON on stdout."),
         quiet: bool = typer.Option(False, "-q", "--quiet", help="Print nothing on success."),
     ) -> None:
+        from uuvgen.errors import UsageError
         from uuvgen.io.artefact import check_output_path, write_trajectory
         from uuvgen.io.trial_csv import read_trial_csv
 
         out = output if output is not None else Path(trial.stem + ".h5")
         check_output_path(out, force)
+        gap = cli_quantity(max_gap, "s", "--max-gap")
+        if gap is not None and not gap > 0:
+            raise UsageError(f"--max-gap: must be > 0 s (got {max_gap!r})")
         traj, report = read_trial_csv(
             trial, column_map=_assignments(maps, "--map"), depth=_depth(depth),
-            stern_sign=stern_sign, drop_invalid=drop_invalid, ranges=_ranges(ranges))
+            stern_sign=stern_sign, drop_invalid=drop_invalid, ranges=_ranges(ranges),
+            max_gap=gap)
         write_trajectory(out, traj, force=force)
         info = report.to_dict()
         info["output"] = str(out)

@@ -75,7 +75,7 @@ class Segment(Model):
         if not v > 0:
             raise ValueError(f"duration must be > 0 s (got {v:g} s)")
         if v > MAX_DURATION_S:
-            raise ValueError(f"duration must be <= {MAX_DURATION_S:g} s (got {v:g} s)")
+            raise ValueError(f"duration must be <= {MAX_DURATION_S:g} s")
         return v
 
     @model_validator(mode="after")

@@ -12,7 +12,8 @@ Unit suffixes and their SI conversion::
 Quantities (``QUANTITIES`` below is the table the reader uses)::
 
     quantity   base names                 units     required  range (see below)
-    t          t, time                    s         yes       finite, strictly increasing
+    t          t, time                    s         yes       |t| <= 1e10 s, strictly increasing,
+                                                            no gap > max_gap (see below)
     lat        lat, latitude              deg|rad   yes       [-90, 90] deg
     lon        lon, longitude, lng        deg|rad   yes       [-180, 180] deg
     depth      depth                      m         yes*      [-20, 11000] m
@@ -41,7 +42,10 @@ does not increase, make the row invalid: an ``InputError`` names the first such 
 column (rows count the file's lines, the header being row 1), or with ``drop_invalid`` the
 row is dropped and counted by reason. In an optional column an empty value is filled by
 linear interpolation in time (counted), a value outside its range is a *glitch*: kept and
-counted, not altered. Text in an optional column is an error (dropped with
+counted, not altered. A gap between two time stamps larger than ``max_gap`` (default:
+1000 median intervals, at least 600 s) is an ``InputError`` naming the row: later stages
+resample on the median interval, and one glitched stamp would ask them for billions of
+samples. Text in an optional column is an error (dropped with
 ``drop_invalid``, and the value filled). ``ranges`` overrides any range above.
 
 Velocity
@@ -110,11 +114,19 @@ def _q(key, bases, kind, required, lo, hi) -> Quantity:
     return Quantity(key, tuple(bases), kind, required, lo * factor, hi * factor)
 
 
-_INF = math.inf
+MAX_TIME_S = 1e10  # |t|: 317 years (a Unix time is 1.8e9 s); beyond, a time is not seconds
+
+# Gaps in the time axis. Later stages (segment, identify) resample a log on its median
+# interval, so a gap of G s costs G / median samples: one glitched Unix-time stamp in a 1 Hz
+# log asks for 1.7e9 of them. A gap above the limit is refused (``max_gap`` raises it). The
+# default accepts 1000 median intervals, and at least 10 min (a fast log's dropout); the
+# shared logs' worst gap is 74 median intervals (a glider at the surface, 319 s).
+GAP_MEDIANS = 1000.0
+GAP_FLOOR_S = 600.0
 QUANTITIES: dict[str, Quantity] = {
     q.key: q
     for q in (
-        _q("t", ("t", "time"), "time", True, -_INF, _INF),
+        _q("t", ("t", "time"), "time", True, -MAX_TIME_S, MAX_TIME_S),
         _q("lat", ("lat", "latitude"), "angle", True, -90.0, 90.0),
         _q("lon", ("lon", "longitude", "lng"), "angle", True, -180.0, 180.0),
         _q("depth", ("depth",), "length", True, -20.0, 11000.0),
@@ -209,15 +221,16 @@ def parse_target(name: str, option: str) -> tuple[Quantity, str | None]:
 # ---------------------------------------------------------------------------- reading
 
 
+# A trial log is read whole: at most 512 MiB (26 times the largest shared log, 19.6 MB for
+# 100 000 rows of 27 columns; the parsed rows take about ten times the file's size).
+MAX_CSV_BYTES = 512 * 2**20
+
+
 def _read_rows(path: Path) -> tuple[bytes, list[str], list[list[str]], list[int]]:
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise InputError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise InputError(f"{path}: is a directory, expected a CSV file") from None
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    from uuvgen.config.loader import read_bounded
+
+    # a regular file or a pipe (``import /dev/stdin``); never a device such as /dev/zero
+    raw = read_bounded(path, "a CSV file", InputError, limit=MAX_CSV_BYTES, pipes=True)
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -294,6 +307,7 @@ def read_trial_csv(
     stern_sign: int = 1,
     drop_invalid: bool = False,
     ranges: dict[str, tuple[float, float]] | None = None,
+    max_gap: float | None = None,
 ) -> tuple[Trajectory, ImportReport]:
     """Read a trial log into a ``Trajectory`` (SI, heading in [0, 2 pi)) and a report.
 
@@ -303,11 +317,15 @@ def read_trial_csv(
     ``drop_invalid``: drop rows with invalid required values instead of failing.
     ``ranges``: quantity name -> (lo, hi) in the unit of that name's suffix (degrees etc.
     when bare), replacing the default range.
+    ``max_gap``: the largest accepted interval between two time stamps, s (default: 1000
+    median intervals, at least 600 s); a larger gap is an ``InputError`` naming the row.
     """
     p = Path(path)
     src = str(path)
     if stern_sign not in (1, -1):
         raise UsageError(f"--stern-sign must be 1 or -1 (got {stern_sign})")
+    if max_gap is not None and not (math.isfinite(max_gap) and max_gap > 0):
+        raise UsageError(f"max_gap must be a finite time > 0 s (got {max_gap:g} s)")
     raw, header, rows, lines = _read_rows(p)
     rep = ImportReport(source=src, sha256=hashlib.sha256(raw).hexdigest(), stern_sign=stern_sign)
     rep.rows_read = len(rows)
@@ -461,6 +479,7 @@ def read_trial_csv(
             raise InputError(f"{src}: fewer than 2 valid rows remain")
     rep.dropped = {k: v for k, v in rep.dropped.items() if v}
     rep.rows_kept = len(t)
+    _check_gaps(src, used["t"][2], t, line_no, max_gap)
 
     # --- optional columns: fill empties, count glitches, drop all-empty ones
     for key in list(values):
@@ -487,6 +506,30 @@ def read_trial_csv(
 
     traj = _build(values, t, depth, stern_sign, rep, used)
     return traj, rep
+
+
+def _check_gaps(src: str, col: str, t: np.ndarray, line_no: np.ndarray,
+                max_gap: float | None) -> None:
+    """Refuse a gap in the (increasing) time axis above ``max_gap`` or the default limit."""
+    dt = np.diff(t)
+    if not len(dt):
+        return
+    med = float(np.median(dt))
+    limit = max_gap if max_gap is not None else max(GAP_FLOOR_S, GAP_MEDIANS * med)
+    over = dt > limit
+    if not np.isfinite(dt).all():  # t spans more than a float can hold
+        over |= ~np.isfinite(dt)
+    if not over.any():
+        return
+    k = int(np.argmax(over))
+    why = ("max_gap" if max_gap is not None else
+           f"{GAP_MEDIANS:g} x the median interval {_fmt(med)} s, at least {GAP_FLOOR_S:g} s")
+    more = int(over.sum()) - 1
+    raise InputError(
+        f"{src}: row {line_no[k + 1]}, column {col}: time jumps {_fmt(dt[k])} s after "
+        f"{_fmt(t[k])} s at row {line_no[k]}, more than the {_fmt(limit)} s accepted ({why})"
+        + (f" [+{more} more]" if more > 0 else "")
+        + "; a glitched time stamp? (max_gap, --max-gap, accepts larger gaps)")
 
 
 # ---------------------------------------------------------------------------- assembly
