@@ -148,3 +148,24 @@ def test_non_finite_and_oversized_runs_are_refused(make_mission, tmp_path):
     r = uuvgen("generate", p, "-o", tmp_path / "b.h5")
     assert r.returncode == 2 and "GiB" in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "b.h5").exists()
+
+
+def test_transition_takes_a_time_quantity_and_check_is_quiet_with_q(make_mission, tmp_path):
+    import h5py
+    import numpy as np
+
+    p = make_mission(GOOD_SEGMENTS, name="tr")
+    outs = {}
+    for label, value in (("bare", "0.25"), ("ms", "250 ms")):
+        outs[label] = tmp_path / f"{label}.h5"
+        r = uuvgen("generate", p, "--model", "psins", "--transition", value, "-o", outs[label], "-q")
+        assert r.returncode == 0 and r.stdout == "" and r.stderr == "", r.stderr
+    with h5py.File(outs["bare"]) as a, h5py.File(outs["ms"]) as b:
+        assert a.attrs["psins_transition_s"] == b.attrs["psins_transition_s"] == 0.25
+        assert np.array_equal(a["nav/att"][()], b["nav/att"][()])
+    r = uuvgen("generate", p, "--model", "psins", "--transition", "1 m", "-o", tmp_path / "x.h5")
+    assert r.returncode == 2 and "--transition: wrong kind of unit" in r.stderr
+    r = uuvgen("check", outs["bare"], "-q")
+    assert r.returncode == 0 and r.stdout == "" and r.stderr == ""
+    r = uuvgen("check", outs["bare"])
+    assert r.returncode == 0 and "strapdown INS" in r.stdout and r.stderr == ""

@@ -304,3 +304,109 @@ def test_sentinel_glitches_counted_and_rejectable(data_dir):
     assert rep.glitches.get("u_mps", 0) >= 1          # the 80 m/s sample at the surfacing
     _, rep = read_trial_csv(p, ranges={"pitch_deg": (-45, 45)}, drop_invalid=True)
     assert rep.dropped == {"pitch_deg: outside [-45, 45] deg": 2}
+
+
+# ---------------------------------------------------------------------------- time gaps
+
+
+def _rows_with_times(times) -> str:
+    return HEADER + "\n" + "\n".join(f"{t!r},30.0,120.0,10.0,0.5,1.0,90.0" for t in times)
+
+
+def test_one_glitched_unix_time_stamp_is_refused_naming_row_and_gap(tmp_path):
+    times = [float(i) for i in range(300)]
+    times[-1] = 1.7e9  # the review's C1: the last row's clock jumps to Unix time
+    p = write_csv(tmp_path, _rows_with_times(times))
+    with pytest.raises(InputError) as exc:
+        read_trial_csv(p)
+    msg = str(exc.value)
+    assert msg.startswith(f"{p}: row 301, column t_s: time jumps 1.7e+09 s after 298 s at row 300")
+    assert "more than the 1000 s accepted (1000 x the median interval 1 s" in msg
+    traj, _ = read_trial_csv(p, max_gap=2e9)  # accepted when asked for
+    assert traj.nav.t[-1] == 1.7e9
+
+
+@pytest.mark.parametrize(("dt", "gap", "ok"), [
+    (1.0, 999.0, True), (1.0, 1001.0, False),      # 1000 median intervals
+    (0.01, 599.0, True), (0.01, 601.0, False),     # at least 10 min in a fast log
+    (1.0, 1e6, False),                             # the review's C2
+])
+def test_default_gap_limit(tmp_path, dt, gap, ok):
+    times = [i * dt for i in range(50)] + [49 * dt + gap + i * dt for i in range(50)]
+    p = write_csv(tmp_path, _rows_with_times(times))
+    if ok:
+        traj, rep = read_trial_csv(p)
+        assert rep.sampling["max_dt_s"] == pytest.approx(gap)
+    else:
+        with pytest.raises(InputError, match=r"row 52, column t_s: time jumps .* at row 51, more than"):
+            read_trial_csv(p)
+
+
+def test_max_gap_option(tmp_path):
+    times = [0.0, 1.0, 2.0, 12.0, 13.0, 14.0, 30.0]
+    p = write_csv(tmp_path, _rows_with_times(times))
+    with pytest.raises(InputError, match=r"row 5, column t_s: time jumps 10 s .* than the 5 s "
+                                         r"accepted \(max_gap\) \[\+1 more\]"):
+        read_trial_csv(p, max_gap=5.0)
+    assert read_trial_csv(p, max_gap=16.0)[1].rows_kept == 7
+    for bad in (0.0, -1.0, math.inf, math.nan):
+        with pytest.raises(UsageError, match="max_gap must be a finite time > 0 s"):
+            read_trial_csv(p, max_gap=bad)
+
+
+def test_time_beyond_1e10_s_is_out_of_range(tmp_path):
+    p = write_csv(tmp_path, _rows_with_times([-1e308, 1.0, 2.0]))   # the review's C3
+    with pytest.raises(InputError, match=r"row 2, column t_s: -1e\+308 is outside \[-1e\+10, 1e\+10\] s"):
+        read_trial_csv(p)
+    p = write_csv(tmp_path, _rows_with_times([i * 1e300 for i in range(5)]))  # C5
+    with pytest.raises(InputError, match=r"row 3, column t_s: 1e\+300 is outside"):
+        read_trial_csv(p)
+    p = write_csv(tmp_path, _rows_with_times([0.0, 1.0, 1.7e12, 3.0, 4.0]))  # Unix ms as s
+    _, rep = read_trial_csv(p, drop_invalid=True)
+    assert rep.rows_kept == 4 and rep.dropped == {"t_s: outside [-1e+10, 1e+10] s": 1}
+
+
+def test_devices_are_refused_but_a_pipe_is_read(tmp_path):
+    import os
+    import threading
+
+    with pytest.raises(InputError, match=r"/dev/zero: not a regular file \(a character device\)"):
+        read_trial_csv("/dev/zero")
+    with pytest.raises(InputError, match="is a directory, expected a CSV file"):
+        read_trial_csv(tmp_path)
+    text = (_rows_with_times([0.0, 1.0, 2.0]) + "\n").encode()
+    r, w = os.pipe()
+
+    def feed():
+        with os.fdopen(w, "wb") as f:
+            f.write(text)
+
+    threading.Thread(target=feed, daemon=True).start()
+    try:  # what `uuvgen import /dev/stdin` reads
+        traj, rep = read_trial_csv(f"/dev/fd/{r}")
+    finally:
+        os.close(r)
+    assert rep.rows_kept == 3 and np.allclose(traj.nav.t, [0, 1, 2])
+
+
+def test_cli_import_gap_one_line_and_max_gap_quantity(tmp_path):
+    import subprocess
+    import sys
+
+    times = [float(i) for i in range(20)] + [3619.0 + i for i in range(20)]
+    p = write_csv(tmp_path, _rows_with_times(times))
+
+    def run(*args):
+        return subprocess.run([sys.executable, "-m", "uuvgen", "import", p, "-o",
+                               tmp_path / "o.h5", "--force", *args], capture_output=True,
+                              text=True)
+
+    r = run("-q")
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "trial.csv: row 22, column t_s: time jumps 3600 s" in r.stderr
+    assert not (tmp_path / "o.h5").exists()
+    r = run("--max-gap", "2 h", "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["sampling"]["max_dt_s"] == 3600.0
+    r = run("--max-gap", "-1 min")
+    assert r.returncode == 2 and "--max-gap: must be > 0 s" in r.stderr
