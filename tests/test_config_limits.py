@@ -402,3 +402,24 @@ def test_cli_reproducers_exit_2_with_one_line(demo, tmp_path):
         r = uuvgen("generate", p, "-o", tmp_path / "o.h5", *args, cwd=tmp_path)
         assert expected in one_line(r), (args, r.stderr)
         assert not (tmp_path / "o.h5").exists()
+
+
+def test_non_finite_measured_increments_name_the_imu_file(demo, tmp_path, monkeypatch):
+    import uuvgen.nav.errors as errors
+    from uuvgen.generate import generate_to_file, load_inputs
+
+    imu = tmp_path / "imu.yaml"
+    imu.write_text("schema_version: 1\ngyro: {bias: 1 deg/h}\n")
+    real = errors.apply_imu_errors
+
+    def fake(*args, **kwargs):
+        dtheta, dv = real(*args, **kwargs)
+        dtheta[5, 0] = np.nan
+        return dtheta, dv
+
+    monkeypatch.setattr(errors, "apply_imu_errors", fake)
+    out = tmp_path / "out.h5"
+    with pytest.raises(ConfigError, match=r"imu.yaml: the IMU errors give non-finite measured IMU "
+                                          r"increments from sample 5 \(t = 0.5 s\)"):
+        generate_to_file(load_inputs(demo(), imu=imu), out)
+    assert not out.exists() and not list(tmp_path.glob(".out.h5*"))

@@ -205,23 +205,27 @@ def _check_size(mission: Mission, source: str) -> None:
 
 
 class _NonFinite:
-    """Refuses output that holds NaN or inf (the model overflowed on extreme values)."""
+    """Refuses output that holds NaN or inf (a model overflowed on extreme values). The truth
+    comes from the vehicle and the mission; the measured increments also from the IMU file."""
 
     def __init__(self, inputs: Inputs):
         self.inputs = inputs
 
-    def check(self, what: str, *arrays: np.ndarray, first_row: int = 0) -> None:
+    def check(self, what: str, *arrays: np.ndarray, first_row: int = 0,
+              measured: bool = False) -> None:
         for a in arrays:
             ok = np.isfinite(a)
-            if not ok.all():
-                bad = np.argwhere(~ok)[0]
-                row = first_row + int(bad[0])
-                dt = 1.0 / self.inputs.mission.rate
-                raise ConfigError(
-                    f"{shown_path(self.inputs.vehicle_path)} with "
-                    f"{shown_path(self.inputs.mission_path)}: the model gives non-finite {what} "
-                    f"from sample {row} (t = {row * dt:g} s); the vehicle or mission values are "
-                    "outside what it can compute (no output written)")
+            if ok.all():
+                continue
+            row = first_row + int(np.argwhere(~ok)[0][0])
+            t = row / self.inputs.mission.rate
+            if measured:
+                source = f"{shown_path(self.inputs.imu_path or 'the ideal IMU')}: the IMU errors give"
+            else:
+                source = (f"{shown_path(self.inputs.vehicle_path)} with "
+                          f"{shown_path(self.inputs.mission_path)}: the model gives")
+            raise ConfigError(f"{source} non-finite {what} from sample {row} (t = {t:g} s); "
+                              "the values are outside what can be computed (no output written)")
 
 
 def _attrs(inputs: Inputs, model: str, motion, nodes: int) -> dict:
@@ -284,7 +288,8 @@ def generate(inputs: Inputs, model: str = "laav", transition_s: float | None = N
     finite = _NonFinite(inputs)
     finite.check("truth (attitude, velocity, rates)", s.att, s.vel_n, s.rate_b, s.speed)
     finite.check("positions", s.lat, s.lon, s.depth)
-    finite.check("IMU increments", s.dtheta, s.dv, dtheta, dv)
+    finite.check("IMU increments", s.dtheta, s.dv)
+    finite.check("measured IMU increments", dtheta, dv, measured=True)
     vel_b = np.zeros((len(s.t), 3))
     vel_b[:, 0] = s.speed
     t = s.t + mission.start.time
@@ -326,7 +331,8 @@ def generate_to_file(inputs: Inputs, path, model: str = "laav",
         t = s.t + mission.start.time
         out.write_positions(t, s.lat, s.lon, s.depth)
         dtheta, dv = apply_imu_errors(s.dtheta, s.dv, dt, inputs.imu, mission.seed)
-        finite.check("IMU increments", s.dtheta, s.dv, dtheta, dv)
+        finite.check("IMU increments", s.dtheta, s.dv)
+        finite.check("measured IMU increments", dtheta, dv, measured=True)
         out.write_imu(t[1:], dt, dtheta, dv, s.dtheta, s.dv)
         out.write_commands(_commands(table, mission.start.time))
         out.set_attrs(_attrs(inputs, model, motion, s.nodes))
