@@ -227,6 +227,14 @@ class _NonFinite:
             raise ConfigError(f"{source} non-finite {what} from sample {row} (t = {t:g} s); "
                               "the values are outside what can be computed (no output written)")
 
+    def check_imu(self, truth: tuple[np.ndarray, ...], measured: tuple[np.ndarray, ...]) -> None:
+        """The measured increments are (I + E) truth + errors: a NaN or inf in the truth
+        reaches them, so they alone are scanned; the truth only when naming the culprit."""
+        if all(np.isfinite(a).all() for a in measured):
+            return
+        self.check("IMU increments", *truth)
+        self.check("measured IMU increments", *measured, measured=True)
+
 
 def _attrs(inputs: Inputs, model: str, motion, nodes: int) -> dict:
     mission = inputs.mission
@@ -288,8 +296,7 @@ def generate(inputs: Inputs, model: str = "laav", transition_s: float | None = N
     finite = _NonFinite(inputs)
     finite.check("truth (attitude, velocity, rates)", s.att, s.vel_n, s.rate_b, s.speed)
     finite.check("positions", s.lat, s.lon, s.depth)
-    finite.check("IMU increments", s.dtheta, s.dv)
-    finite.check("measured IMU increments", dtheta, dv, measured=True)
+    finite.check_imu((s.dtheta, s.dv), (dtheta, dv))
     vel_b = np.zeros((len(s.t), 3))
     vel_b[:, 0] = s.speed
     t = s.t + mission.start.time
@@ -331,8 +338,7 @@ def generate_to_file(inputs: Inputs, path, model: str = "laav",
         t = s.t + mission.start.time
         out.write_positions(t, s.lat, s.lon, s.depth)
         dtheta, dv = apply_imu_errors(s.dtheta, s.dv, dt, inputs.imu, mission.seed)
-        finite.check("IMU increments", s.dtheta, s.dv)
-        finite.check("measured IMU increments", dtheta, dv, measured=True)
+        finite.check_imu((s.dtheta, s.dv), (dtheta, dv))
         out.write_imu(t[1:], dt, dtheta, dv, s.dtheta, s.dv)
         out.write_commands(_commands(table, mission.start.time))
         out.set_attrs(_attrs(inputs, model, motion, s.nodes))
