@@ -204,6 +204,16 @@ def _check_size(mission: Mission, source: str) -> None:
                           f"{1.0 / rate:g} s sample interval")
 
 
+def _all_finite(a: np.ndarray) -> bool:
+    """True when every element is finite. A NaN or inf makes the sum NaN or inf, so a finite
+    sum proves it without a temporary array; only a non-finite sum (a NaN, or finite values
+    near 1e308 that overflow) is looked at element by element."""
+    if a.flags.c_contiguous:  # summed as one flat run (numpy's fastest reduction path)
+        if np.isfinite(np.add.reduce(a.reshape(-1))):
+            return True
+    return bool(np.isfinite(a).all())
+
+
 class _NonFinite:
     """Refuses output that holds NaN or inf (a model overflowed on extreme values). The truth
     comes from the vehicle and the mission; the measured increments also from the IMU file."""
@@ -214,10 +224,9 @@ class _NonFinite:
     def check(self, what: str, *arrays: np.ndarray, first_row: int = 0,
               measured: bool = False) -> None:
         for a in arrays:
-            ok = np.isfinite(a)
-            if ok.all():
+            if _all_finite(a):
                 continue
-            row = first_row + int(np.argwhere(~ok)[0][0])
+            row = first_row + int(np.argwhere(~np.isfinite(a))[0][0])
             t = row / self.inputs.mission.rate
             if measured:
                 source = f"{shown_path(self.inputs.imu_path or 'the ideal IMU')}: the IMU errors give"
@@ -230,7 +239,7 @@ class _NonFinite:
     def check_imu(self, truth: tuple[np.ndarray, ...], measured: tuple[np.ndarray, ...]) -> None:
         """The measured increments are (I + E) truth + errors: a NaN or inf in the truth
         reaches them, so they alone are scanned; the truth only when naming the culprit."""
-        if all(np.isfinite(a).all() for a in measured):
+        if all(_all_finite(a) for a in measured):
             return
         self.check("IMU increments", *truth)
         self.check("measured IMU increments", *measured, measured=True)
