@@ -423,3 +423,16 @@ def test_non_finite_measured_increments_name_the_imu_file(demo, tmp_path, monkey
                                           r"increments from sample 5 \(t = 0.5 s\)"):
         generate_to_file(load_inputs(demo(), imu=imu), out)
     assert not out.exists() and not list(tmp_path.glob(".out.h5*"))
+
+
+def test_finite_scan_is_exact():
+    from uuvgen.generate import _all_finite
+
+    assert _all_finite(np.array([1e308, 1e308, -1e308]))     # the sum overflows; values do not
+    assert _all_finite(np.zeros((4, 3))[:, 1])                # a strided view
+    for bad in (np.nan, np.inf, -np.inf):
+        a = np.ones((5, 3))
+        a[4, 2] = bad
+        assert not _all_finite(a) and not _all_finite(a[:, 2]) and _all_finite(a[:4])
+    a = np.array([np.inf, -np.inf])                           # inf - inf: the sum is NaN
+    assert not _all_finite(a)
