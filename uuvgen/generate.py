@@ -209,7 +209,9 @@ def _all_finite(a: np.ndarray) -> bool:
     sum proves it without a temporary array; only a non-finite sum (a NaN, or finite values
     near 1e308 that overflow) is looked at element by element."""
     if a.flags.c_contiguous:  # summed as one flat run (numpy's fastest reduction path)
-        if np.isfinite(np.add.reduce(a.reshape(-1))):
+        with np.errstate(over="ignore", invalid="ignore"):
+            total = np.add.reduce(a.reshape(-1))
+        if np.isfinite(total):
             return True
     return bool(np.isfinite(a).all())
 
