@@ -523,7 +523,8 @@ def _check_gaps(src: str, col: str, t: np.ndarray, line_no: np.ndarray,
         return
     k = int(np.argmax(over))
     why = ("max_gap" if max_gap is not None else
-           f"{GAP_MEDIANS:g} x the median interval {_fmt(med)} s, at least {GAP_FLOOR_S:g} s")
+           f"{GAP_MEDIANS:g} x the median interval {_fmt(med)} s, at least {GAP_FLOOR_S:g} s: "
+           "later stages resample on that interval")
     more = int(over.sum()) - 1
     raise InputError(
         f"{src}: row {line_no[k + 1]}, column {col}: time jumps {_fmt(dt[k])} s after "
