@@ -19,7 +19,7 @@ from uuvgen.data import (
     time_window,
     usable,
 )
-from uuvgen.errors import InputError, UsageError
+from uuvgen.errors import InputError, ParameterError, UsageError
 from uuvgen.nav.kinematics import body_rates
 
 
@@ -69,12 +69,21 @@ def test_window_indices_are_the_samples_inside_bounds_included():
 
 def test_window_errors_speak_of_the_window_and_the_data():
     t = np.arange(0.0, 101.0)
-    with pytest.raises(UsageError, match=r"window 20\.\.10 s is empty \(t0 must be before t1\)"):
+    with pytest.raises(ParameterError, match=r"t0/t1: window 20\.\.10 s is empty") as e:
         time_window(t, 20.0, 10.0)
-    with pytest.raises(UsageError, match="window t0 = nan s is not a finite time"):
+    assert e.value.parameters == ("t0", "t1")
+    with pytest.raises(ParameterError, match="t0: nan s is not a finite time"):
         time_window(t, math.nan, 10.0)
-    with pytest.raises(UsageError, match=r"window 50\.\.200 s lies outside the trial \(0\.\.100 s\)"):
+    with pytest.raises(ParameterError, match=r"t1: 200 s lies outside the trial \(0\.\.100 s\)"):
         time_window(t, 50.0, 200.0, what="trial")
+    # a bound beyond the other end of the data is outside too, not an empty window
+    with pytest.raises(ParameterError, match=r"t0: 500 s lies outside") as e:
+        time_window(t, 500.0, None)
+    # the caller names its own parameters
+    with pytest.raises(ParameterError) as e:
+        time_window(t, 500.0, None, names=("t_from", "t_to"))
+    assert e.value.parameters == ("t_from",)
+    assert str(e.value.renamed({"t_from": "--from"})).startswith("--from: 500 s")
     with pytest.raises(InputError, match=r"holds 2 sample\(s\) of the trial .* needs at least 10"):
         time_window(t, 10.0, 11.0, what="trial", min_samples=10)
     for message in ("--from", "--to"):

@@ -11,9 +11,8 @@ import time
 import numpy as np
 import pytest
 
-from uuvgen._estimator import ParameterError
 from uuvgen.data import Commands, Nav, Trajectory
-from uuvgen.errors import InputError
+from uuvgen.errors import InputError, ParameterError
 from uuvgen.identify import DifferentialEvolution, Diga, LaavIdentifier
 from uuvgen.segment import TrialSegmenter
 from uuvgen.segment.gpr import SpeedChangePoints

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uuvgen._estimator import ParameterError
+from uuvgen.errors import ParameterError
 from uuvgen.identify.diga import OPTIMIZERS, DifferentialEvolution, Diga, make_optimizer, polish
 
 

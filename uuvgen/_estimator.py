@@ -4,9 +4,8 @@ explicit keyword arguments").
 
 ``ParamsMixin`` derives ``get_params``/``set_params`` from the ``__init__`` signature, so a
 parameter is declared once (the signature) and stored once (``self.name = name``); nothing
-retypes the list. ``ParameterError`` is how library code says which *parameter* (an
-``__init__`` or ``fit`` argument, by its Python name) is wrong; the CLI maps the name to its
-flag (``t_from`` -> ``--from``), so the library never speaks of flags.
+retypes the list. A bad parameter value is a :class:`uuvgen.errors.ParameterError` naming
+the parameter (re-exported here).
 """
 
 from __future__ import annotations
@@ -14,7 +13,9 @@ from __future__ import annotations
 import inspect
 from typing import Any, Self
 
-from uuvgen.errors import UsageError
+from uuvgen.errors import ParameterError
+
+__all__ = ["ParamsMixin", "ParameterError"]
 
 
 class ParamsMixin:
@@ -39,16 +40,3 @@ class ParamsMixin:
                                      f"(expected one of {', '.join(sorted(names))})")
             setattr(self, name, value)
         return self
-
-
-class ParameterError(UsageError):
-    """A bad value of the named parameter(s): ``str()`` is ``"t_from: <detail>"``."""
-
-    def __init__(self, parameter: str | tuple[str, ...], detail: str):
-        self.parameters = (parameter,) if isinstance(parameter, str) else tuple(parameter)
-        self.detail = detail
-        super().__init__(f"{'/'.join(self.parameters)}: {detail}")
-
-    def renamed(self, names: dict[str, str]) -> UsageError:
-        """The same error with the parameters renamed (e.g. to CLI flags)."""
-        return UsageError(f"{'/'.join(names.get(p, p) for p in self.parameters)}: {self.detail}")

@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from uuvgen.errors import InputError, UsageError
+from uuvgen.errors import InputError, ParameterError, UsageError
 
 ATT_COLUMNS = ("roll", "pitch", "heading")
 NED_COLUMNS = ("north", "east", "down")
@@ -100,35 +100,42 @@ def check_times(t: np.ndarray, what: str = "trajectory") -> np.ndarray:
     return t
 
 
-def check_window(t0: float | None, t1: float | None) -> None:
-    """A requested window ``(t0, t1)``, s (None = open end): finite, ``t0 < t1``
-    (a :class:`UsageError` otherwise)."""
-    for name, v in (("t0", t0), ("t1", t1)):
+def check_window(t0: float | None, t1: float | None,
+                 names: tuple[str, str] = ("t0", "t1")) -> None:
+    """A requested window ``(t0, t1)``, s (None = open end): finite, ``t0 < t1``; a
+    :class:`ParameterError` naming the bound(s) by ``names`` (the caller's parameters)
+    otherwise."""
+    for name, v in zip(names, (t0, t1), strict=True):
         if v is not None and not math.isfinite(float(v)):
-            raise UsageError(f"window {name} = {v} s is not a finite time")
+            raise ParameterError(name, f"{v} s is not a finite time")
     if t0 is not None and t1 is not None and not float(t0) < float(t1):
-        raise UsageError(f"window {float(t0):g}..{float(t1):g} s is empty "
-                         "(t0 must be before t1)")
+        raise ParameterError(names, f"window {float(t0):g}..{float(t1):g} s is empty "
+                             "(its start must be before its end)")
 
 
 def time_window(t: np.ndarray, t0: float | None = None, t1: float | None = None, *,
                 what: str = "trajectory", min_samples: int = 2, clip: bool = False,
-                rtol: float = WINDOW_RTOL) -> tuple[int, int]:
+                rtol: float = WINDOW_RTOL, names: tuple[str, str] = ("t0", "t1")
+                ) -> tuple[int, int]:
     """Sample indices ``(i0, i1)`` (first, one past the last) of ``t0 <= t <= t1`` on the
     increasing time axis ``t``; a bound of None is the data's own end.
 
     A bound within ``rtol * max(1, |t_end|)`` s of a sample includes it. With
-    ``clip=False`` a window reaching beyond the data's span is refused; with ``clip=True``
-    it is cut to the span. Fewer than ``min_samples`` samples inside is an
-    :class:`InputError` naming ``what``.
+    ``clip=False`` a bound beyond the data's span is a :class:`ParameterError` naming it by
+    ``names`` (the caller's parameter names); with ``clip=True`` the window is cut to the
+    span. Fewer than ``min_samples`` samples inside is an :class:`InputError` naming
+    ``what``.
     """
-    check_window(t0, t1)
+    check_window(t0, t1, names)
     lo, hi = float(t[0]), float(t[-1])
     tol = rtol * max(1.0, abs(hi))
     a = lo if t0 is None else float(t0)
     b = hi if t1 is None else float(t1)
-    if not clip and (a < lo - tol or b > hi + tol):
-        raise UsageError(f"window {a:g}..{b:g} s lies outside the {what} ({lo:g}..{hi:g} s)")
+    if not clip:
+        for name, v in zip(names, (a, b), strict=True):
+            if v < lo - tol or v > hi + tol:
+                raise ParameterError(name, f"{v:g} s lies outside the {what} "
+                                     f"({lo:g}..{hi:g} s)")
     i0 = int(np.searchsorted(t, a - tol, side="left"))
     i1 = int(np.searchsorted(t, b + tol, side="right"))
     if i1 - i0 < min_samples:

@@ -7,6 +7,7 @@ from pathlib import Path
 import typer
 
 from uuvgen.cli.common import cli_quantity, console, fail, guarded, print_json
+from uuvgen.cli.flags import parameters
 
 HELP = """Score trajectories against a reference (the paper's Tables 4 and 5).
 
@@ -72,8 +73,10 @@ def register(app: typer.Typer) -> None:
         ref = read_trajectory(reference)
         cands = [read_trajectory(p) for p in candidates]
         labels = list(names) if names else [p.stem for p in candidates]
-        result = evaluate(ref, cands, labels, window, thr, rates,
-                          reference_source=str(reference), sources=[str(p) for p in candidates])
+        with parameters():
+            result = evaluate(ref, cands, labels, window, thr, rates,
+                              reference_source=str(reference),
+                              sources=[str(p) for p in candidates])
         summary = result.to_dict()
         if output is not None:
             from uuvgen.io.evaluation import write_evaluation

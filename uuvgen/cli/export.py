@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 
 from uuvgen.cli.common import cli_quantity, console, guarded, print_json, show_progress
-from uuvgen.cli.flags import option
+from uuvgen.cli.flags import option, parameters
 
 HELP = """Export a trajectory into the formats INS and SLAM tools read.
 
@@ -71,19 +71,20 @@ def register(app: typer.Typer) -> None:
 
             require()
         traj = read_trajectory(run)
-        n = len(traj.nav.t) + (len(traj.imu.t) if traj.imu is not None else 0)
-        if spec.name == "rosbag" and show_progress() and n > 50_000:
-            from rich.progress import Progress
+        with parameters():
+            n = len(traj.nav.t) + (len(traj.imu.t) if traj.imu is not None else 0)
+            if spec.name == "rosbag" and show_progress() and n > 50_000:
+                from rich.progress import Progress
 
-            with Progress(console=console(stderr=True), transient=True) as bar:
-                task = bar.add_task("writing bag", total=n)
+                with Progress(console=console(stderr=True), transient=True) as bar:
+                    task = bar.add_task("writing bag", total=n)
+                    result = export(traj, spec.name, output, t_from=t0, t_to=t1, frame=frame,
+                                    force=force, source=str(run),
+                                    progress=lambda done, total: bar.update(task, completed=done,
+                                                                            total=total))
+            else:
                 result = export(traj, spec.name, output, t_from=t0, t_to=t1, frame=frame,
-                                force=force, source=str(run),
-                                progress=lambda done, total: bar.update(task, completed=done,
-                                                                        total=total))
-        else:
-            result = export(traj, spec.name, output, t_from=t0, t_to=t1, frame=frame,
-                            force=force, source=str(run))
+                                force=force, source=str(run))
         if as_json:
             print_json(result.to_json())
         elif not quiet:

@@ -166,8 +166,8 @@ FLAGS = {"t_from": "--from", "t_to": "--to", "optimizer": "--optimizer", "seed":
 
 
 def _run(ident, traj, segset, quiet: bool, fit_args: dict):
-    from uuvgen._estimator import ParameterError
     from uuvgen.cli.common import show_progress as _sp
+    from uuvgen.errors import ParameterError
 
     try:
         if quiet or not _sp():

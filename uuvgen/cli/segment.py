@@ -10,7 +10,7 @@ from typing import Any
 import typer
 
 from uuvgen.cli.common import cli_quantity, console, guarded, print_json, show_progress
-from uuvgen.cli.flags import option
+from uuvgen.cli.flags import option, parameters
 from uuvgen.errors import UsageError
 
 HELP = """Cut a trial into motion segments (paper Sec. 3.1): speed change points by GPR,
@@ -138,7 +138,8 @@ def register(app: typer.Typer) -> None:
         veh = _load_vehicle(vehicle)
         seg = _segmenter(opts)
         traj = read_trajectory(trial)
-        _fit(seg, traj)
+        with parameters():
+            _fit(seg, traj)
         result = seg.segments_
         result.source = trial_identity(trial, traj)
         the_plan = None

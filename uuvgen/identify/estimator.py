@@ -64,15 +64,15 @@ from uuvgen.identify.signals import (
     Switch,
     channel_signals,
     check_grid,
-    check_times,
     command_switches,
     window_indices,
 )
 from uuvgen.identify.spans import COMMAND_TOL, SPEED_TOL
 from uuvgen.model.params import CHANNELS, LaavParams, table2_vehicle
+from uuvgen.nav.earth import G_PAPER
 
 #: g in the roll target atan(r u / g), m/s^2: the paper's
-G_DEFAULT = 9.8
+G_DEFAULT = G_PAPER
 #: per-sample command changes closer than max(MERGE_S, MERGE_SAMPLES * dt) are one switch
 MERGE_S = 2.0
 MERGE_SAMPLES = 1.5
@@ -202,8 +202,7 @@ class LaavIdentifier(ParamsMixin):
         """
         search = self._search(progress)      # parameters first, before any work
         prior = prior_vehicle(self.prior)
-        t_all = np.asarray(trajectory.nav.t, float)
-        check_times(t_all)
+        t_all = trajectory.nav.check_times("trial")
         i0, i1 = window_indices(t_all, self.t_from, self.t_to,
                                 None if segments is None else segments.window_s)
         t0, t1 = float(t_all[i0]), float(t_all[i1 - 1])

@@ -1,10 +1,9 @@
 """The trial's signals over an identification window: time checks, the window, the four
 channels' measured signals and the logged command switches.
 
-These are identify's own versions of helpers every stage needs (windowing, time
-validation, Euler rates, speed source, NaN bridging); they keep identify's behaviour and
-are kept together here so that they can be switched to ``uuvgen.data``'s methods in one
-place.
+Windowing, time checks, Euler rates (the inverse of Eq. 13), the speed source and NaN
+bridging are the data model's (:mod:`uuvgen.data`); this module adds what is identify's
+own: the grid guard, the channels' signals and the command switches.
 """
 
 from __future__ import annotations
@@ -14,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uuvgen._estimator import ParameterError
-from uuvgen.errors import InputError
+from uuvgen.data import bridge_gaps, euler_rates, time_window, usable
+from uuvgen.errors import InputError, ParameterError
 from uuvgen.identify.objectives import Signal
 
 #: a window needs at least this many samples
@@ -28,55 +27,23 @@ MAX_GRID_SAMPLES = 20_000_000
 MAX_GAP_FACTOR = 10.0
 
 
-def fill_gaps(t: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """``x`` with non-finite samples bridged linearly in ``t`` (all-NaN -> zeros)."""
-    x = np.asarray(x, float)
-    ok = np.isfinite(x)
-    if ok.all():
-        return x
-    if not ok.any():
-        return np.zeros_like(x)
-    return np.interp(t, t[ok], x[ok])
-
-
-def usable(x) -> bool:
-    """At least half the samples of ``x`` are finite."""
-    return x is not None and np.mean(np.isfinite(np.asarray(x, float))) >= 0.5
-
-
-def check_times(t: np.ndarray, name: str = "trial") -> None:
-    """Sample times must be strictly increasing (and at least two)."""
-    if len(t) < 2 or np.any(np.diff(t) <= 0):
-        raise InputError(f"{name} sample times must be strictly increasing")
-
-
 def window_indices(t: np.ndarray, t_from: float | None, t_to: float | None,
                    segments_window: tuple[float, float] | None = None) -> tuple[int, int]:
     """Samples ``[i0, i1)`` of the window [t_from, t_to] (s; None: the trial's ends),
-    narrowed to ``segments_window`` when given."""
-    lo, hi = float(t[0]), float(t[-1])
-    tol = 1e-9 * max(1.0, abs(hi))
+    narrowed to ``segments_window`` when given (:func:`uuvgen.data.time_window`)."""
     a, b = t_from, t_to
     if segments_window is not None:
         a = segments_window[0] if a is None else max(float(a), segments_window[0])
         b = segments_window[1] if b is None else min(float(b), segments_window[1])
-    a = lo if a is None else float(a)
-    b = hi if b is None else float(b)
-    for name, v in (("t_from", a), ("t_to", b)):
-        if not math.isfinite(v):
-            raise ParameterError(name, f"expected a finite number of seconds (got {v})")
-        if v < lo - tol or v > hi + tol:
-            raise ParameterError(name, f"{v:g} s lies outside the trial ({lo:g}..{hi:g} s)")
-    if a >= b:
-        raise ParameterError(("t_from", "t_to"), f"window {a:g}..{b:g} s is empty"
-                             + (" (or does not overlap the segments' window)"
-                                if segments_window is not None else ""))
-    i0 = int(np.searchsorted(t, a - tol, side="left"))
-    i1 = int(np.searchsorted(t, b + tol, side="right"))
-    if i1 - i0 < MIN_SAMPLES:
-        raise InputError(f"window {a:g}..{b:g} s holds {i1 - i0} samples; identification "
-                         f"needs at least {MIN_SAMPLES}")
-    return i0, i1
+    try:
+        return time_window(t, a, b, what="trial", min_samples=MIN_SAMPLES,
+                           names=("t_from", "t_to"))
+    except ParameterError as exc:
+        if segments_window is None:
+            raise
+        raise ParameterError(exc.parameters, f"{exc.detail} (narrowed to the segments' "
+                             f"window {segments_window[0]:g}..{segments_window[1]:g} s)"
+                             ) from None
 
 
 def check_grid(t: np.ndarray, name: str = "trial") -> float:
@@ -103,26 +70,18 @@ def channel_signals(trajectory, i0: int, i1: int) -> tuple[dict[str, Signal], li
     t = np.asarray(nav.t, float)[i0:i1]
     notes: list[str] = []
     att = np.asarray(nav.att, float)[i0:i1]
-    phi, theta = fill_gaps(t, att[:, 0]), fill_gaps(t, att[:, 1])
-    psi = np.unwrap(fill_gaps(t, att[:, 2]))
-    vel_b = None if nav.vel_b is None else np.asarray(nav.vel_b, float)[i0:i1]
-    if vel_b is not None and usable(vel_b[:, 0]):
-        u = fill_gaps(t, vel_b[:, 0])
-    elif nav.vel_n is not None and usable(np.asarray(nav.vel_n, float)[i0:i1, 0]):
-        u = np.linalg.norm(np.column_stack([fill_gaps(t, c) for c in
-                                            np.asarray(nav.vel_n, float)[i0:i1].T]), axis=1)
+    phi, theta = bridge_gaps(t, att[:, 0]), bridge_gaps(t, att[:, 1])
+    psi = np.unwrap(bridge_gaps(t, att[:, 2]))
+    u_raw, used = nav.slice(i0, i1).speed()
+    u = bridge_gaps(t, u_raw)
+    if used == "vel_n":
         notes.append("speed: the trial logs no body speed u; |vel_n| used")
-    else:
-        raise InputError("the trial has no usable speed (/nav/vel_b or /nav/vel_n)")
     rates = None if nav.rate_b is None else np.asarray(nav.rate_b, float)[i0:i1]
     phi_dot: np.ndarray | None
     theta_dot: np.ndarray | None
     if rates is not None and all(usable(rates[:, k]) for k in range(3)):
-        p, q, r = (fill_gaps(t, rates[:, k]) for k in range(3))
-        sp, cp = np.sin(phi), np.cos(phi)
-        psi_dot = (q * sp + r * cp) / np.cos(theta)     # Euler-rate relation (Eq. 13)
-        phi_dot = p + np.tan(theta) * (q * sp + r * cp)
-        theta_dot = q * cp - r * sp
+        rate_b = np.column_stack([bridge_gaps(t, rates[:, k]) for k in range(3)])
+        phi_dot, theta_dot, psi_dot = euler_rates(np.column_stack([phi, theta, psi]), rate_b)
     else:
         psi_dot = np.gradient(psi, t)
         phi_dot = theta_dot = None
@@ -163,7 +122,7 @@ def command_switches(commands, name: str, nav_t: np.ndarray, t0: float, t1: floa
     if values is None or not usable(values):
         return None
     tc = np.asarray(commands.t, float)
-    vals = fill_gaps(tc, np.asarray(values, float))
+    vals = bridge_gaps(tc, np.asarray(values, float))
     per_sample = len(tc) == len(nav_t) and np.allclose(tc, nav_t)
     k0 = max(int(np.searchsorted(tc, t0 + 1e-9, side="right") - 1), 0)
     out = [Switch(t0, t0, t0, float(vals[k0]))]

@@ -134,7 +134,8 @@ class TrialSegmenter(ParamsMixin):
         sp, hz, vt = self._estimators()
         nav = trajectory.nav
         t_all = nav.check_times("trial")
-        i0, i1 = time_window(t_all, self.t_from, self.t_to, what="trial")
+        i0, i1 = time_window(t_all, self.t_from, self.t_to, what="trial",
+                             names=("t_from", "t_to"))
         win = nav.slice(i0, i1)
         t = win.t
         self.window_ = (float(t[0]), float(t[-1]))
