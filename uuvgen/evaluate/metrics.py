@@ -26,10 +26,12 @@ rates in percentage points; accuracy = (RMSE_other - RMSE_first) / RMSE_other.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from uuvgen.nav.rotation import wrap_pi  # re-exported: evaluate's angle differences
+from uuvgen.units import RAD2DEG
 
 
 @dataclass(frozen=True)
@@ -43,7 +45,7 @@ class Parameter:
     scale: float       # SI value * scale = display value
 
 
-_DEG = 180.0 / math.pi
+_DEG = RAD2DEG
 PARAMETERS: dict[str, Parameter] = {
     p.key: p
     for p in (
@@ -80,11 +82,6 @@ class Improvement:
 
     reliability_pp: float
     accuracy: float | None
-
-
-def wrap_pi(x: np.ndarray) -> np.ndarray:
-    """Angles wrapped to [-pi, pi)."""
-    return np.mod(np.asarray(x) + np.pi, 2 * np.pi) - np.pi
 
 
 def horizontal_distance(lat1, lon1, lat2, lon2) -> np.ndarray:

@@ -17,7 +17,6 @@ Values are SI inside (rad, m/s, m, rad/s).
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Literal
 
@@ -25,8 +24,9 @@ from pydantic import model_validator
 
 from uuvgen.config.base import Model
 from uuvgen.config.units import Angle, AngularRate, Length, Speed
+from uuvgen.units import DEG
 
-_D = math.pi / 180.0
+_D = DEG
 
 
 class Thresholds(Model):

@@ -34,6 +34,7 @@ import numpy as np
 
 from uuvgen.identify.spans import Spans
 from uuvgen.model.params import CHANNELS, channel_rows
+from uuvgen.nav.earth import G_PAPER
 
 #: a transient is over (C = S = 0 in float64 for every purpose here) once sigma tau > this
 #: (exp(-38) = 3e-17). ``uuvgen.model.channel`` cuts its transients at 45 for the same idea
@@ -166,7 +167,7 @@ class ChannelProblem:
 
     def __init__(self, channel: str, signal: Signal, spans: Spans, t_end: float, *,
                  mode: str, fixed: dict[str, float] | None = None,
-                 u_ref: float = 1.0, gravity: float = 9.8, trim: float | None = None,
+                 u_ref: float = 1.0, gravity: float = G_PAPER, trim: float | None = None,
                  backward_samples: int = 6):
         self.channel = channel
         self.signal = signal

@@ -41,13 +41,14 @@ from uuvgen.data import Trajectory, euler_rates
 from uuvgen.errors import InputError
 from uuvgen.model.channel import Dynamics, PiecewiseChannel, State, free_response
 from uuvgen.segment.plan import Plan, PlanPrecision, plan_document, validated_plan
+from uuvgen.units import RAD2DEG
 
 if TYPE_CHECKING:
     from uuvgen.config.vehicle import Vehicle
 
 DEFAULT_WEIGHTS = {"heading": math.radians(5.0), "yaw_rate": math.radians(0.1),
                    "pitch": math.radians(1.0), "depth": 3.0, "speed": 0.2, "distance": 250.0}
-_DEG = 180.0 / math.pi
+_DEG = RAD2DEG
 #: The precision a retargeted plan is written with (finer than a measured one: the
 #: targets are fitted, and a yaw-rate rounding of 1e-4 deg/s is 0.4 deg an hour).
 RETARGETED = PlanPrecision(speed=5, yaw_rate=6, pitch=5, trim=False)

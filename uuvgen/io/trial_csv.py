@@ -73,8 +73,7 @@ import numpy as np
 
 from uuvgen.data import Commands, Nav, Trajectory
 from uuvgen.errors import InputError, UsageError
-
-DEG = math.pi / 180.0
+from uuvgen.units import DEG  # noqa: E402
 
 # unit kind -> suffix -> factor to SI
 SUFFIXES: dict[str, dict[str, float]] = {

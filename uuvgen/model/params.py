@@ -26,10 +26,12 @@ from functools import lru_cache
 from importlib import resources
 from typing import TYPE_CHECKING, Any, Literal
 
+from uuvgen.units import RAD2DEG
+
 if TYPE_CHECKING:
     from uuvgen.config.vehicle import Vehicle
 
-_DEG = 180.0 / math.pi
+_DEG = RAD2DEG
 
 #: the channels of the LAAV model, in the order the identification solves them
 CHANNELS = ("speed", "yaw", "pitch", "roll")
@@ -49,9 +51,9 @@ class ChannelSignal:
 #: channel -> its measured signal
 SIGNALS = {
     "speed": ChannelSignal("surge speed", "m/s", "m/s", 1.0),
-    "yaw": ChannelSignal("heading rate", "rad/s", "deg/s", 180.0 / math.pi),
-    "roll": ChannelSignal("roll", "rad", "deg", 180.0 / math.pi),
-    "pitch": ChannelSignal("pitch", "rad", "deg", 180.0 / math.pi),
+    "yaw": ChannelSignal("heading rate", "rad/s", "deg/s", RAD2DEG),
+    "roll": ChannelSignal("roll", "rad", "deg", RAD2DEG),
+    "pitch": ChannelSignal("pitch", "rad", "deg", RAD2DEG),
 }
 
 # Search bounds (physical meaning, Sec. 2): damping ratios of a vehicle's channels lie

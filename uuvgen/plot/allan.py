@@ -26,8 +26,9 @@ from pathlib import Path
 import numpy as np
 
 from uuvgen.errors import InputError
+from uuvgen.units import RAD2DEG
 
-DEG_H = 180.0 / np.pi * 3600.0     # rad/s -> deg/h
+DEG_H = RAD2DEG * 3600.0     # rad/s -> deg/h
 UG = 1.0 / 9.80665e-6              # m/s^2 -> micro standard gravity
 AXIS_COLOURS = ("tab:blue", "tab:orange", "tab:green")
 

@@ -7,14 +7,15 @@ matplotlib is imported inside the functions, with the non-interactive Agg backen
 
 from __future__ import annotations
 
-import math
 import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-_DEG = 180.0 / math.pi
+from uuvgen.units import RAD2DEG
+
+_DEG = RAD2DEG
 PANELS = (("speed", "surge speed", "m/s", 1.0), ("yaw", "yaw (heading) rate", "deg/s", _DEG),
           ("roll", "roll", "deg", _DEG), ("pitch", "pitch", "deg", _DEG))
 

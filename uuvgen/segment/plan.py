@@ -54,6 +54,7 @@ import numpy as np
 from uuvgen.data import Nav, Trajectory
 from uuvgen.errors import InputError, UsageError
 from uuvgen.segment.records import SegmentSet
+from uuvgen.units import RAD2DEG
 
 if TYPE_CHECKING:  # pydantic is imported when a plan is validated, not with the package
     from uuvgen.config.mission import Mission
@@ -61,7 +62,7 @@ if TYPE_CHECKING:  # pydantic is imported when a plan is validated, not with the
 SCHEMA_VERSION = 1
 #: How a plan's yaw-rate and pitch targets are measured (module doc).
 TARGETS = ("mean", "steady")
-_DEG = 180.0 / math.pi
+_DEG = RAD2DEG
 
 
 def _fmt(x: float, decimals: int, unit: str) -> str:

@@ -18,12 +18,13 @@ import numpy as np
 
 from uuvgen.segment.gpr import SPEED_LABELS
 from uuvgen.segment.optics import HORIZONTAL_LABELS, VERTICAL_LABELS
+from uuvgen.units import RAD2DEG
 
 CHANNELS = ("speed", "horizontal", "vertical")
 LABELS = {"speed": SPEED_LABELS, "horizontal": HORIZONTAL_LABELS, "vertical": VERTICAL_LABELS}
 
 # statistic -> (SI unit, JSON key, factor SI -> JSON unit)
-_DEG = 180.0 / math.pi
+_DEG = RAD2DEG
 STATS: dict[str, dict[str, tuple[str, str, float]]] = {
     "speed": {
         "mean_speed": ("m/s", "mean_speed_mps", 1.0),

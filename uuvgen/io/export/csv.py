@@ -22,7 +22,6 @@ when the artefact has them (an imported trial may lack body velocity or rates).
 
 from __future__ import annotations
 
-import math
 import re
 from pathlib import Path
 from typing import Any
@@ -32,6 +31,7 @@ import numpy as np
 from uuvgen.data import Commands, ImuData, Nav, Trajectory
 from uuvgen.errors import InputError
 from uuvgen.io.export.common import MARKER, provenance, write_marker
+from uuvgen.units import DEG
 
 TRUTH_FILE, IMU_FILE, COMMANDS_FILE = "truth.csv", "imu.csv", "commands.csv"
 
@@ -62,8 +62,8 @@ COMMAND_COLUMNS = {
     "yaw_rate": [("yaw_rate", "deg/s")],
     "pitch": [("pitch", "deg")],
 }
-_TO_SI = {"s": 1.0, "m": 1.0, "m/s": 1.0, "m/s^2": 1.0, "deg": math.pi / 180.0,
-          "deg/s": math.pi / 180.0, "rad": 1.0, "rad/s": 1.0}
+_TO_SI = {"s": 1.0, "m": 1.0, "m/s": 1.0, "m/s^2": 1.0, "deg": DEG,
+          "deg/s": DEG, "rad": 1.0, "rad/s": 1.0}
 _HEADER = re.compile(r"^\s*([^()]+?)\s*\(([^()]*)\)\s*$")
 
 
