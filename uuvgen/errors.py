@@ -1,4 +1,27 @@
-"""One exception hierarchy. The CLI maps each class to one line on stderr and an exit code."""
+"""One exception hierarchy. The CLI maps each class to one line on stderr and an exit code.
+
+Exit codes (the complete table, with the CLI's own, is in docs/reliability.md):
+
+==== ==================================================================================
+0    success
+1    internal error: an exception no check foresaw (a bug; ``UUVGEN_DEBUG=1`` shows it)
+2    usage, configuration or input error (:class:`UsageError`, :class:`ConfigError`,
+     :class:`InputError`), an existing output without ``--force``, a lost race
+3    an unreadable or invalid HDF5 artefact (:class:`ArtefactError`)
+4    ``evaluate --fail-below``: a hit rate below the given share
+5    the system refused or ran out: disk full, permission denied, read-only file system,
+     I/O error, out of memory, recursion limit (:class:`ResourceError`)
+130  interrupted (SIGINT, Ctrl-C); 129 SIGHUP, 143 SIGTERM (128 + signal number)
+==== ==================================================================================
+"""
+
+EXIT_OK = 0
+EXIT_INTERNAL = 1
+EXIT_USAGE = 2
+EXIT_ARTEFACT = 3
+EXIT_FAIL_BELOW = 4
+EXIT_RESOURCE = 5
+EXIT_SIGNAL_BASE = 128
 
 
 class UuvgenError(Exception):
@@ -26,6 +49,15 @@ class InputError(UuvgenError):
 
 
 class ArtefactError(UuvgenError):
-    """An HDF5 file is unreadable, not a uuvgen artefact, or of an unknown format version."""
+    """An HDF5 file is unreadable, not a uuvgen artefact, of an unknown format version, or
+    breaks the artefact contract (a dataset of the wrong dtype, shape or length)."""
 
     exit_code = 3
+
+
+class ResourceError(UuvgenError):
+    """The operating system refused or ran out: no space left on the device, permission
+    denied, a read-only file system, an I/O error, memory. The message names the file the
+    user gave (an output, not its temporary)."""
+
+    exit_code = 5

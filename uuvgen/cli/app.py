@@ -24,52 +24,58 @@ app = typer.Typer(
 
 
 def _register() -> None:
-    from uuvgen.cli import check, generate, schema
+    from uuvgen.cli import (
+        check,
+        evaluate,
+        export,
+        generate,
+        identify,
+        import_,
+        info,
+        plot,
+        schema,
+        segment,
+    )
 
-    for module in (generate, check, schema):
+    for module in (generate, check, schema, import_, evaluate, segment, identify, export, plot,
+                   info):
         module.register(app)
-    # Commands added by later issues register themselves here when present.
-    import importlib
-
-    for name in ("import_", "evaluate", "segment", "identify", "export", "plot", "info"):
-        try:
-            mod = importlib.import_module(f"uuvgen.cli.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"uuvgen.cli.{name}":
-                raise
-            continue
-        mod.register(app)
 
 
-def _click_exceptions():
-    try:  # typer < 0.23 depends on click; later releases vendor it
-        from click import exceptions
-    except ImportError:  # pragma: no cover - depends on the typer release
-        from typer._click import exceptions
-    return exceptions
+def _is_no_args_help(exc: BaseException) -> bool:
+    """Typer's "bare command: show its help" signal (from whichever click it bundles)."""
+    return any(c.__name__ == "NoArgsIsHelpError" for c in type(exc).__mro__)
 
 
 def main() -> None:
-    """Entry point. Usage errors become one line on stderr and exit code 2."""
+    """Entry point. Every failure is one line on stderr and a documented exit code
+    (docs/reliability.md): usage errors 2, whatever click is installed beside typer."""
     import sys
 
-    _register()
-    exc_mod = _click_exceptions()
-    no_args = getattr(exc_mod, "NoArgsIsHelpError", ())
+    from uuvgen.cli.common import install_signal_handlers, report
+
+    install_signal_handlers()
     try:
+        _register()
         rv = app(standalone_mode=False)
-    except no_args as exc:  # a bare command: show its help
-        sys.stdout.write(exc.ctx.get_help() + "\n")
-        sys.exit(2)
-    except exc_mod.UsageError as exc:
-        where = f"{exc.ctx.command_path}: " if exc.ctx is not None else ""
-        sys.stderr.write(f"uuvgen: error: {where}{exc.format_message()} (see --help)\n")
-        sys.exit(2)
+    except SystemExit:
+        raise
+    except typer.Exit as exc:
+        sys.exit(exc.exit_code)
     except typer.Abort:
         sys.stderr.write("uuvgen: error: aborted\n")
         sys.exit(130)
-    except typer.Exit as exc:
-        sys.exit(exc.exit_code)
+    except BaseException as exc:  # noqa: BLE001 - the one exit path
+        if _is_no_args_help(exc):  # a bare command: its help, once, on stdout
+            text = exc.format_message() if hasattr(exc, "format_message") else ""
+            if text.strip():  # (typer's rich help printed itself when the error was made)
+                sys.stdout.write(text.rstrip("\n") + "\n")
+            sys.exit(2)
+        from uuvgen.cli.common import DEBUG, Signalled
+
+        if DEBUG and not isinstance(exc, KeyboardInterrupt | Signalled):
+            raise
+        sys.exit(report(exc))
     sys.exit(rv if isinstance(rv, int) else 0)
 
 
@@ -84,5 +90,7 @@ def _root(
         typer.echo(__version__)
         raise typer.Exit(0)
     if ctx.invoked_subcommand is None:
-        typer.echo(ctx.get_help())
+        text = ctx.get_help()  # rich help prints itself and returns ""
+        if text.strip():
+            typer.echo(text)
         raise typer.Exit(2)

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
+import math
 import os
 import sys
 from collections.abc import Callable
@@ -12,41 +14,167 @@ from typing import Any
 import typer
 
 DEBUG = os.environ.get("UUVGEN_DEBUG", "") not in ("", "0")
+MAX_LINE = 1000  # characters of an error line; the rest is cut, saying how much
+
+
+class Signalled(BaseException):
+    """SIGTERM or SIGHUP arrived: unwinds like KeyboardInterrupt, so temporaries go."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+_caught: int | None = None
+
+
+def _on_signal(signum: int, frame: Any) -> None:
+    global _caught
+    if _caught is not None:  # already unwinding: let the clean-up finish
+        return
+    _caught = signum
+    import signal
+
+    if signum == signal.SIGINT:
+        raise KeyboardInterrupt
+    raise Signalled(signum)
+
+
+def install_signal_handlers() -> None:
+    """SIGINT, SIGTERM and SIGHUP raise (KeyboardInterrupt / :class:`Signalled`) once; a
+    second signal during the clean-up is ignored. Only in the main thread."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        if signal.getsignal(sig) in (signal.SIG_IGN,):  # nohup: keep ignoring
+            continue
+        signal.signal(sig, _on_signal)
+
+
+def one_line(message: str) -> str:
+    """``message`` as one line: control characters escaped, at most MAX_LINE characters."""
+    text = "".join(c if c.isprintable() or c == " " else
+                   {"\n": "\\n", "\r": "\\r", "\t": "\\t"}.get(c, f"\\x{ord(c):02x}")
+                   if ord(c) < 0x100 else f"\\u{ord(c):04x}" for c in str(message))
+    if len(text) > MAX_LINE:
+        cut = len(text) - MAX_LINE
+        text = f"{text[:MAX_LINE]}... ({cut} more characters)"
+    return text
 
 
 def fail(message: str, code: int = 2) -> None:
     """Print one line on stderr and exit with ``code``."""
-    sys.stderr.write(f"uuvgen: error: {message}\n")
+    with contextlib.suppress(Exception):
+        sys.stderr.write(f"uuvgen: error: {one_line(message)}\n")
+        sys.stderr.flush()
     raise typer.Exit(code)
 
 
+def _looks_like_usage_error(exc: BaseException) -> bool:
+    """A click-style usage error, from typer's bundled click or any installed click."""
+    code = getattr(exc, "exit_code", None)
+    return callable(getattr(exc, "format_message", None)) and isinstance(code, int) and \
+        any(c.__name__ in ("UsageError", "ClickException") for c in type(exc).__mro__)
+
+
+def exit_status(exc: BaseException) -> tuple[int, str | None]:
+    """The exit code and the one-line message (None: exit silently) for ``exc``."""
+    import signal
+
+    from uuvgen.errors import EXIT_INTERNAL, EXIT_RESOURCE, EXIT_SIGNAL_BASE, UuvgenError
+
+    if isinstance(exc, UuvgenError):
+        return exc.exit_code, str(exc)
+    if isinstance(exc, KeyboardInterrupt):
+        return EXIT_SIGNAL_BASE + signal.SIGINT, "interrupted"
+    if isinstance(exc, Signalled):
+        return EXIT_SIGNAL_BASE + exc.signum, \
+            f"terminated by {signal.Signals(exc.signum).name}"
+    if isinstance(exc, BrokenPipeError):  # the reader of stdout went away
+        return EXIT_SIGNAL_BASE + signal.SIGPIPE, None
+    if isinstance(exc, MemoryError):
+        detail = str(exc).strip()
+        return EXIT_RESOURCE, "out of memory" + (f" ({detail})" if detail else "")
+    if isinstance(exc, RecursionError):
+        return EXIT_RESOURCE, ("input nested too deeply (Python's recursion limit was "
+                               "reached)")
+    if isinstance(exc, OSError):
+        from uuvgen.io.publish import os_reason
+
+        name = exc.filename
+        return EXIT_RESOURCE, (f"{name}: {os_reason(exc)}" if name not in (None, "")
+                               else os_reason(exc))
+    if _looks_like_usage_error(exc):
+        ctx = getattr(exc, "ctx", None)
+        path = str(getattr(ctx, "command_path", "") or "uuvgen")
+        sub = path.partition(" ")[2]
+        return int(getattr(exc, "exit_code", 2) or 2), \
+            f"{sub + ': ' if sub else ''}{exc.format_message()} " \
+            f"(see {path} --help)"  # type: ignore[attr-defined]
+    first = (str(exc).strip().splitlines() or [""])[0]
+    return EXIT_INTERNAL, (f"internal error: {type(exc).__name__}: {first} (a bug: "
+                           "UUVGEN_DEBUG=1 shows the traceback)")
+
+
+def _silence_stdout() -> None:
+    """After a broken pipe: point stdout at /dev/null so the final flush cannot fail."""
+    with contextlib.suppress(Exception):
+        nul = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(nul, sys.stdout.fileno())
+        os.close(nul)
+
+
+def report(exc: BaseException) -> int:
+    """Print ``exc`` as one line on stderr (or nothing); return its exit code."""
+    code, message = exit_status(exc)
+    if message is None:
+        _silence_stdout()
+    else:
+        with contextlib.suppress(Exception):
+            sys.stderr.write(f"uuvgen: error: {one_line(message)}\n")
+            sys.stderr.flush()
+    return code
+
+
 def guarded(func: Callable) -> Callable:
-    """Run a command body; map uuvgen errors (and stray OS errors) to one line + exit code."""
+    """Run a command body; every failure becomes one line on stderr and its exit code
+    (docs/reliability.md). ``UUVGEN_DEBUG=1`` re-raises, for the traceback."""
 
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any):
-        from uuvgen.errors import UuvgenError
-
         try:
             return func(*args, **kwargs)
-        except typer.Exit:
+        except (typer.Exit, SystemExit, GeneratorExit):
             raise
-        except UuvgenError as exc:
-            if DEBUG:
+        except BaseException as exc:
+            if DEBUG and not isinstance(exc, KeyboardInterrupt | Signalled):
                 raise
-            fail(str(exc), exc.exit_code)
-        except KeyboardInterrupt:
-            fail("interrupted", 130)
-        except OSError as exc:
-            if DEBUG:
-                raise
-            fail(f"{getattr(exc, 'filename', '') or ''}: {exc.strerror or exc}", 1)
+            raise typer.Exit(report(exc)) from None
 
     return wrapper
 
 
+def finite_json(obj: Any) -> Any:
+    """``obj`` with NaN and infinities as None (strict JSON has no such numbers)."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: finite_json(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [finite_json(v) for v in obj]
+    return obj
+
+
 def print_json(obj: Any) -> None:
-    sys.stdout.write(json.dumps(obj, indent=2) + "\n")
+    """Print ``obj`` as strict JSON (non-finite numbers as null) on stdout."""
+    try:
+        text = json.dumps(obj, indent=2, allow_nan=False)
+    except ValueError:
+        text = json.dumps(finite_json(obj), indent=2, allow_nan=False)
+    sys.stdout.write(text + "\n")
 
 
 def console(stderr: bool = False):

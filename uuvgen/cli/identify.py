@@ -126,20 +126,23 @@ def register(app: typer.Typer) -> None:
         vehicle = ident.vehicle_
         validate(Vehicle, vehicle, str(output))  # what generate will read
         text = _vehicle_yaml(vehicle, trial, ident)
-        with atomic_path(output) as tmp:
-            tmp.write_text(text, encoding="utf-8")
-        if report is not None:
-            from uuvgen.io.identification import write_identification
+        from uuvgen.io.publish import publishing
 
-            write_identification(report, ident, vehicle_yaml=text, force=force)
-        if plot is not None:
-            from uuvgen.plot.identify import plot_fits
+        with publishing(force=force):  # all outputs or none
+            with atomic_path(output) as tmp:
+                tmp.write_text(text, encoding="utf-8")
+            if report is not None:
+                from uuvgen.io.identification import write_identification
 
-            fmt = plot.suffix.lstrip(".") or "png"
-            t0, t1 = ident.window_
-            with atomic_path(plot) as tmp:
-                plot_fits(ident.fits_, tmp, rmse=ident.rmse_, fmt=fmt,
-                          title=f"{trial}: identified LAAV model, window {t0:g}..{t1:g} s")
+                write_identification(report, ident, vehicle_yaml=text, force=force)
+            if plot is not None:
+                from uuvgen.plot.identify import plot_fits
+
+                fmt = plot.suffix.lstrip(".") or "png"
+                t0, t1 = ident.window_
+                with atomic_path(plot) as tmp:
+                    plot_fits(ident.fits_, tmp, rmse=ident.rmse_, fmt=fmt,
+                              title=f"{trial}: identified LAAV model, window {t0:g}..{t1:g} s")
         summary = ident.summary()
         summary["output"] = str(output)
         if report is not None:

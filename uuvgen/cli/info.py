@@ -10,6 +10,9 @@ from uuvgen.cli.common import console, guarded, print_json
 
 HELP = """Print what an artefact holds: kind, version, inputs, groups, sample counts, time span and provenance.
 
+A file that breaks the artefact contract (a dataset of the wrong dtype, shape or length,
+a malformed attribute) is described with its problems listed, and the exit code is 3.
+
 Examples:
 
   uuvgen info run.h5
@@ -30,11 +33,18 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         from uuvgen.io.info import describe
 
+        from uuvgen.errors import ArtefactError
+
         d = describe(artefact, full=full)
         if as_json:
             print_json(d)
-            return
-        _print(d)
+        else:
+            _print(d)
+        if d["problems"]:  # described above; the exit code says the file is unusable
+            n = len(d["problems"])
+            raise ArtefactError(f"{artefact}: not a valid {d.get('kind')} artefact: "
+                                f"{d['problems'][0]}" + (f" (and {n - 1} more, listed above)"
+                                                         if n > 1 else ""))
 
 
 def _fmt_bytes(n: int) -> str:
@@ -62,9 +72,16 @@ def _print(d: dict) -> None:
     head.add_row("[bold]written by[/bold]", escape(f"uuvgen {d.get('uuvgen_version')} at "
                                                    f"{d.get('created')}"))
     for axis, (t0, t1) in d["time_span_s"].items():
-        head.add_row(f"[bold]time span[/bold] {escape(axis)}", f"{t0:g} .. {t1:g} s "
-                     f"({t1 - t0:g} s)")
+        span = f"{t0:g} .. {t1:g} s ({t1 - t0:g} s)" if t0 is not None and t1 is not None \
+            else f"{t0} .. {t1} (not finite)"
+        head.add_row(f"[bold]time span[/bold] {escape(axis)}", span)
     c.print(head)
+    if d["problems"]:
+        probs = Table(title="problems (the artefact contract is broken)", title_justify="left",
+                      show_header=False, box=None, pad_edge=False)
+        for text in d["problems"]:
+            probs.add_row("[bold red]![/bold red]", escape(text))
+        c.print(probs)
 
     groups = Table(title="groups", title_justify="left", box=None, pad_edge=False)
     for col in ("dataset", "shape", "units", "columns / frame"):

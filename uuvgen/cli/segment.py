@@ -186,21 +186,24 @@ def register(app: typer.Typer) -> None:
                 plan_dict = retarget_plan(plan_dict, traj, load(Vehicle, vehicle)[0])
         elif vehicle is not None:
             raise UsageError("--vehicle: only with --plan")
-        if output is not None:
-            write_segments(output, result, force=force)
-        if plan is not None:
-            w0, w1 = result.window_s
-            header = (f"Mission plan inferred by `uuvgen segment` from {trial}, window "
-                      f"{w0:g}..{w1:g} s.\nNo vehicle: run `uuvgen generate {plan.name} "
-                      "--vehicle vehicle.yaml` to re-create the trial's manoeuvres.")
-            with atomic_path(plan) as tmp:
-                tmp.write_text(plan_to_yaml(plan_dict, header=header))
-        if plot is not None:
-            from uuvgen.plot.segments import plot_segments
+        from uuvgen.io.publish import publishing
 
-            fmt = plot.suffix.lstrip(".") or "png"
-            with atomic_path(plot) as tmp:
-                plot_segments(result, seg.signals_, tmp, title=str(trial), fmt=fmt)
+        with publishing(force=force):  # all outputs or none
+            if output is not None:
+                write_segments(output, result, force=force)
+            if plan is not None:
+                w0, w1 = result.window_s
+                header = (f"Mission plan inferred by `uuvgen segment` from {trial}, window "
+                          f"{w0:g}..{w1:g} s.\nNo vehicle: run `uuvgen generate {plan.name} "
+                          "--vehicle vehicle.yaml` to re-create the trial's manoeuvres.")
+                with atomic_path(plan) as tmp:
+                    tmp.write_text(plan_to_yaml(plan_dict, header=header))
+            if plot is not None:
+                from uuvgen.plot.segments import plot_segments
+
+                fmt = plot.suffix.lstrip(".") or "png"
+                with atomic_path(plot) as tmp:
+                    plot_segments(result, seg.signals_, tmp, title=str(trial), fmt=fmt)
         if as_json:
             print_json(result.to_json())
         elif not quiet:

@@ -2,7 +2,9 @@
 
 Root attributes: ``format = "uuvgen"``, ``format_version``, ``kind``, ``uuvgen_version``,
 ``created`` (ISO 8601 UTC), plus the inputs that made it (YAML texts, seed, command line).
-Writes are atomic: a temporary file in the target directory, renamed when complete.
+Writes are atomic: a temporary file in the target directory, published under its name
+when complete (:mod:`uuvgen.io.publish`: no clobbering without ``force``, all-or-none
+transactions). Reads check the artefact contract (:mod:`uuvgen.io.contract`).
 """
 
 from __future__ import annotations
@@ -11,7 +13,6 @@ import contextlib
 import datetime as _dt
 import os
 import sys
-import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -28,7 +29,7 @@ from uuvgen.data import (
     Nav,
     Trajectory,
 )
-from uuvgen.errors import ArtefactError, UsageError
+from uuvgen.errors import ArtefactError
 
 FORMAT = "uuvgen"
 FORMAT_VERSION = 1
@@ -37,31 +38,27 @@ CHUNK_ROWS = 16384
 
 
 def check_output_path(path: str | os.PathLike, force: bool) -> Path:
-    """Refuse a missing directory, or an existing file unless ``force``."""
-    p = Path(path)
-    if p.exists() and not force:
-        raise UsageError(f"{p}: output exists; pass --force to overwrite")
-    if not p.parent.exists() or not p.parent.is_dir():
-        raise UsageError(f"{p}: output directory {p.parent} does not exist")
-    return p
+    """Refuse a missing directory, an existing output unless ``force``, and (even with
+    ``force``) anything but a regular file: a symlink, directory, device, FIFO, socket."""
+    from uuvgen.io.publish import check_target
+
+    return check_target(path, force)
 
 
 @contextlib.contextmanager
-def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; rename it onto ``path`` only on success."""
-    p = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".part", dir=p.parent)
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 is for the temporary only
-        os.replace(tmp, p)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
+def atomic_path(path: str | os.PathLike, force: bool | None = None) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; publish it onto ``path`` only on success.
+
+    ``force`` lets an existing regular file be replaced; without it the output must not
+    exist when published (no clobbering, even by a concurrent run). ``None``: the ``force``
+    that :func:`check_output_path` checked ``path`` with. Inside
+    :func:`uuvgen.io.publish.publishing` the file joins that all-or-none transaction. OS
+    errors name ``path``, not the temporary (:class:`~uuvgen.errors.ResourceError`).
+    """
+    from uuvgen.io.publish import published_file
+
+    with published_file(path, force=force) as tmp:
+        yield tmp
 
 
 def _attr_value(v: Any) -> Any:
@@ -104,6 +101,30 @@ def _root_attrs(f, kind: str, attrs: dict[str, Any]) -> None:
         f.attrs[k] = _attr_value(v)
 
 
+def abandon(f: Any) -> None:
+    """Close an h5py File whose contents are being thrown away, without HDF5 writing to the
+    disk again: its descriptor is pointed at /dev/null first. After a write error (a full
+    disk) HDF5 would otherwise retry the failed writes as each handle is closed or
+    garbage-collected, print tracebacks from ``__dealloc__``, and can crash the process."""
+    with contextlib.suppress(Exception):
+        if not f.id.valid:
+            return
+    with contextlib.suppress(Exception):
+        fd = f.id.get_vfd_handle()
+        if isinstance(fd, int) and fd > 2:
+            nul = os.open(os.devnull, os.O_RDWR)
+            try:
+                os.dup2(nul, fd)
+            finally:
+                os.close(nul)
+    for _ in range(3):
+        try:
+            f.close()
+            return
+        except Exception:  # noqa: BLE001 - keep closing: nothing of this file is kept
+            continue
+
+
 @contextlib.contextmanager
 def create_artefact(path: str | os.PathLike, kind: str, attrs: dict[str, Any] | None = None,
                     force: bool = False):
@@ -113,37 +134,99 @@ def create_artefact(path: str | os.PathLike, kind: str, attrs: dict[str, Any] | 
     if kind not in KINDS:
         raise ValueError(f"unknown artefact kind {kind!r}")
     p = check_output_path(path, force)
-    with atomic_path(p) as tmp:
-        with h5py.File(tmp, "w") as f:
+    with atomic_path(p, force=force) as tmp:
+        f = h5py.File(tmp, "w")
+        try:
             _root_attrs(f, kind, attrs or {})
             yield f
+            f.close()  # flushes: may fail on a full disk
+        except BaseException:
+            abandon(f)
+            raise
+
+
+def _open_input(p: Path):
+    """Open ``p`` with h5py for reading; refuse what is not a regular file (a FIFO would
+    block for good, a device read without end)."""
+    import stat as _stat
+
+    import h5py
+
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        raise ArtefactError(f"{p}: no such file") from None
+    except OSError as exc:
+        from uuvgen.io.publish import os_reason
+
+        raise ArtefactError(f"{p}: cannot read: {os_reason(exc)}") from None
+    if _stat.S_ISDIR(st.st_mode):
+        raise ArtefactError(f"{p}: is a directory, not an HDF5 file")
+    if not _stat.S_ISREG(st.st_mode):
+        from uuvgen.io.publish import _kind
+
+        raise ArtefactError(f"{p}: is {_kind(st.st_mode)}, not an HDF5 file")
+    try:
+        return h5py.File(p, "r")
+    except PermissionError:
+        raise ArtefactError(f"{p}: cannot read: permission denied") from None
+    except OSError:
+        raise ArtefactError(f"{p}: not an HDF5 file") from None
+
+
+def identity_problems(f: Any, p: Path) -> str | None:
+    """Why ``f`` is not a uuvgen artefact this version reads (format, version, kind)."""
+    from uuvgen.io.contract import _describe_value, is_integer
+
+    fmt = f.attrs.get("format")
+    if isinstance(fmt, bytes):
+        fmt = fmt.decode(errors="replace")
+    if fmt != FORMAT:
+        return f"{p}: not a uuvgen artefact (root attribute format != 'uuvgen')"
+    if "format_version" not in f.attrs:
+        return f"{p}: not a uuvgen artefact (no root attribute format_version)"
+    version = f.attrs["format_version"]
+    if not is_integer(version):
+        return (f"{p}: root attribute format_version is {_describe_value(version)}, expected "
+                f"an integer (this uuvgen reads {FORMAT_VERSION})")
+    if int(version) != FORMAT_VERSION:
+        return (f"{p}: format_version {int(version)} is not supported (this uuvgen reads "
+                f"{FORMAT_VERSION})")
+    got = f.attrs.get("kind")
+    if isinstance(got, bytes):
+        got = got.decode(errors="replace")
+    if not isinstance(got, str) or got not in KINDS:
+        return f"{p}: unknown artefact kind {_decode_repr(got)}"
+    return None
+
+
+def _decode_repr(v: Any) -> str:
+    text = repr(v.item() if isinstance(v, np.generic) else v)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 @contextlib.contextmanager
-def open_artefact(path: str | os.PathLike, kind: str | None = None):
-    """Open an artefact for reading, checking format, version and (optionally) kind."""
-    import h5py
-
+def open_artefact(path: str | os.PathLike, kind: str | None = None, validate: bool = True):
+    """Open an artefact for reading, checking format, version and (optionally) kind, and
+    (``validate``) the contract of its kind: every dataset's dtype, shape and length
+    (:mod:`uuvgen.io.contract`). Any breach is an :class:`ArtefactError` (exit 3)."""
     p = Path(path)
-    if not p.exists():
-        raise ArtefactError(f"{p}: no such file")
+    f = _open_input(p)
     try:
-        f = h5py.File(p, "r")
-    except OSError:
-        raise ArtefactError(f"{p}: not an HDF5 file") from None
-    try:
-        if f.attrs.get("format") != FORMAT:
-            raise ArtefactError(f"{p}: not a uuvgen artefact (root attribute format != 'uuvgen')")
-        version = int(f.attrs.get("format_version", -1))
-        if version != FORMAT_VERSION:
-            raise ArtefactError(
-                f"{p}: format_version {version} is not supported (this uuvgen reads {FORMAT_VERSION})"
-            )
-        got = str(f.attrs.get("kind"))
-        if got not in KINDS:
-            raise ArtefactError(f"{p}: unknown artefact kind {got!r}")
+        bad = identity_problems(f, p)
+        if bad is not None:
+            raise ArtefactError(bad)
+        got = str(_decode(f.attrs["kind"]))
         if kind is not None and got != kind:
             raise ArtefactError(f"{p}: kind is {got!r}, expected a {kind!r} artefact")
+        if validate:
+            from uuvgen.io.contract import problems
+
+            found = problems(f, got)
+            if found:
+                more = f" (and {len(found) - 1} more; `uuvgen info {p}` lists them)" \
+                    if len(found) > 1 else ""
+                raise ArtefactError(f"{p}: not a valid {got} artefact: {found[0]}{more}")
         yield f
     finally:
         f.close()
@@ -187,19 +270,36 @@ def _decode(v: Any) -> Any:
     return v
 
 
+def _check_time(t: np.ndarray, where: str, p: Path, strict: bool = True) -> None:
+    """A time axis must be finite and increasing (strictly, for ``strict``)."""
+    if t.dtype.kind != "f":
+        return  # integers are finite; order is checked below
+    if not np.isfinite(t).all():
+        k = int(np.flatnonzero(~np.isfinite(t))[0])
+        raise ArtefactError(f"{p}: not a valid trajectory artefact: {where}[{k}] is {t[k]}")
+    if len(t) > 1:
+        step = np.diff(t)
+        bad = step <= 0 if strict else step < 0
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            raise ArtefactError(f"{p}: not a valid trajectory artefact: {where} does not "
+                                f"increase ({where}[{k + 1}] = {t[k + 1]!r} after {t[k]!r})")
+
+
 def read_trajectory(path: str | os.PathLike) -> Trajectory:
-    """Read a ``trajectory`` artefact into memory."""
+    """Read a ``trajectory`` artefact into memory (checked against the contract; its time
+    axes finite and increasing)."""
     p = Path(path)
     with open_artefact(p, "trajectory") as f:
-        if "nav" not in f:
-            raise ArtefactError(f"{p}: trajectory has no /nav group")
-        for required in ("t", "lat", "lon", "depth", "att", "vel_n"):
-            if required not in f["nav"]:
-                raise ArtefactError(f"{p}: /nav/{required} is missing")
         nav = _read_group(f, "nav", Nav, NAV_DATASETS, p)
         imu = _read_group(f, "imu", ImuData, IMU_DATASETS, p) if "imu" in f else None
         cmd = _read_group(f, "commands", Commands, COMMAND_DATASETS, p) if "commands" in f else None
         attrs = {k: _decode(v) for k, v in f.attrs.items()}
+    _check_time(np.asarray(nav.t), "/nav/t", p)
+    if imu is not None:
+        _check_time(np.asarray(imu.t), "/imu/t", p)
+    if cmd is not None:
+        _check_time(np.asarray(cmd.t), "/commands/t", p, strict=False)
     return Trajectory(nav=nav, imu=imu, commands=cmd, attrs=attrs)
 
 
@@ -227,7 +327,13 @@ class TrajectoryStream:
         return self
 
     def __exit__(self, *exc):
-        return self._cm.__exit__(*exc)
+        # drop the dataset handles before the file is closed (or abandoned on an error)
+        self._ds = {}
+        self.nav = None
+        try:
+            return self._cm.__exit__(*exc)
+        finally:
+            self.f = None
 
     def write_truth_rows(self, first: int, att, vel_n, rate_b, speed) -> None:
         rows = slice(first, first + len(speed))

@@ -31,8 +31,6 @@ import contextlib
 import importlib
 import json
 import os
-import shutil
-import tempfile
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -198,30 +196,29 @@ def _is_previous_export(p: Path) -> bool:
 
 def check_export_path(path: str | os.PathLike, layout: str, force: bool) -> Path:
     """Refuse a missing parent directory, an existing output without ``force``, and (even
-    with ``force``) a directory that is not a previous export or a file of the wrong kind."""
+    with ``force``) a symlink, device, FIFO, a directory that is not a previous export, or
+    a file of the wrong kind (:func:`uuvgen.io.publish.check_target`)."""
+    from uuvgen.io.publish import check_target
+
     p = Path(path)
-    if not p.parent.is_dir():
-        raise UsageError(f"{p}: output directory {p.parent} does not exist")
-    if p.exists() or p.is_symlink():
-        if not force:
-            raise UsageError(f"{p}: output exists; pass --force to overwrite")
-        if layout == "file" and p.is_dir():
-            raise UsageError(f"{p}: is a directory; this format writes a file")
-        if layout == "directory":
-            if not p.is_dir():
-                raise UsageError(f"{p}: is a file; this format writes a directory")
-            if not _is_previous_export(p):
-                raise UsageError(f"{p}: refusing to replace a directory that is not a previous "
-                                 f"uuvgen export (no {MARKER} and not a ROS 2 bag)")
-    return p
+    if layout == "file" and p.is_dir() and not p.is_symlink() and force:
+        raise UsageError(f"{p}: is a directory; this format writes a file")
+    try:
+        return check_target(p, force, directory=layout == "directory",
+                            replaceable=_is_previous_export)
+    except UsageError as exc:
+        if "did not write" in str(exc):
+            raise UsageError(f"{p}: refusing to replace a directory that is not a previous "
+                             f"uuvgen export (no {MARKER} and not a ROS 2 bag)") from None
+        raise
 
 
 def default_mode(directory: bool = False) -> int:
     """The permission bits a plain ``open``/``mkdir`` would give under the current umask
     (temporary files and directories are created private, 0600/0700)."""
-    mask = os.umask(0)
-    os.umask(mask)
-    return (0o777 if directory else 0o666) & ~mask
+    from uuvgen.io.publish import default_mode as mode
+
+    return mode(directory)
 
 
 def publish(path: Path) -> None:
@@ -235,23 +232,15 @@ def publish(path: Path) -> None:
 
 
 @contextlib.contextmanager
-def atomic_dir(path: str | os.PathLike) -> Iterator[Path]:
+def atomic_dir(path: str | os.PathLike, force: bool | None = None) -> Iterator[Path]:
     """Yield a not-yet-existing path beside ``path`` to create a directory at; on success it
-    replaces ``path`` (an existing one is removed only after the new one is complete)."""
-    p = Path(path)
-    work = Path(tempfile.mkdtemp(prefix=f".{p.name}.", suffix=".part", dir=p.parent))
-    try:
-        new = work / p.name  # its final name: a bag's database is named after its directory
+    is published as ``path`` (:func:`uuvgen.io.publish.published_directory`: never over an
+    existing directory without ``force``; an old one is removed only after the new one is
+    in place)."""
+    from uuvgen.io.publish import published_directory
+
+    with published_directory(path, force=force, replaceable=_is_previous_export) as new:
         yield new
-        if not new.is_dir():
-            raise RuntimeError(f"exporter did not create {new}")
-        old = None
-        if p.exists():
-            old = work / f"{p.name}.old"
-            os.replace(p, old)
-        os.replace(new, p)
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
 
 
 def write_marker(directory: Path, info: dict[str, Any]) -> str:
@@ -314,13 +303,11 @@ def export(traj: Trajectory, fmt: str, path: str | os.PathLike, *, t_from: float
     if spec.layout == "file":
         from uuvgen.io.artefact import atomic_path
 
-        with atomic_path(p) as tmp:
+        with atomic_path(p, force=force) as tmp:
             info = module.write(part, tmp, **kw)
-            publish(tmp)
     else:
-        with atomic_dir(p) as tmp:
+        with atomic_dir(p, force=force) as tmp:
             info = module.write(part, tmp, **kw)
-            publish(tmp)
     w = (float(part.nav.t[0]), float(part.nav.t[-1]))
     files = [p.name] if spec.layout == "file" else list(info.get("files", []))
     return ExportResult(format=fmt, output=p, files=files, frame=frame,
