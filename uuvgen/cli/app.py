@@ -52,7 +52,7 @@ def main() -> None:
     (docs/reliability.md): usage errors 2, whatever click is installed beside typer."""
     import sys
 
-    from uuvgen.cli.common import install_signal_handlers, report
+    from uuvgen.cli.common import finish, install_signal_handlers, report
 
     install_signal_handlers()
     try:
@@ -61,10 +61,10 @@ def main() -> None:
     except SystemExit:
         raise
     except typer.Exit as exc:
-        sys.exit(exc.exit_code)
+        finish(exc.exit_code)
     except typer.Abort:
         sys.stderr.write("uuvgen: error: aborted\n")
-        sys.exit(130)
+        finish(130)
     except BaseException as exc:  # noqa: BLE001 - the one exit path
         if _is_no_args_help(exc):  # a bare command: its help, once, on stdout
             text = exc.format_message() if hasattr(exc, "format_message") else ""
@@ -75,8 +75,8 @@ def main() -> None:
 
         if DEBUG and not isinstance(exc, KeyboardInterrupt | Signalled):
             raise
-        sys.exit(report(exc))
-    sys.exit(rv if isinstance(rv, int) else 0)
+        finish(report(exc))
+    finish(rv if isinstance(rv, int) else 0)
 
 
 @app.callback(invoke_without_command=True)

@@ -129,6 +129,9 @@ def _silence_stdout() -> None:
 
 def report(exc: BaseException) -> int:
     """Print ``exc`` as one line on stderr (or nothing); return its exit code."""
+    from uuvgen.io.artefact import bury
+
+    bury(exc)  # its traceback may hold handles of an abandoned HDF5 file
     code, message = exit_status(exc)
     if message is None:
         _silence_stdout()
@@ -137,6 +140,18 @@ def report(exc: BaseException) -> int:
             sys.stderr.write(f"uuvgen: error: {one_line(message)}\n")
             sys.stderr.flush()
     return code
+
+
+def finish(code: int) -> None:
+    """End the process with ``code``. After an HDF5 file was abandoned on a failed write,
+    without interpreter teardown (``os._exit``), which would release its handles."""
+    artefact = sys.modules.get("uuvgen.io.artefact")  # (not imported: nothing to bury)
+    if artefact is not None and artefact.poisoned():
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()
+        os._exit(code)
+    sys.exit(code)
 
 
 def guarded(func: Callable) -> Callable:

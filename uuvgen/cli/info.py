@@ -31,9 +31,8 @@ def register(app: typer.Typer) -> None:
         as_json: bool = typer.Option(False, "--json", help="Print the description as JSON."),
         full: bool = typer.Option(False, "--full", help="With --json: include the input texts."),
     ) -> None:
-        from uuvgen.io.info import describe
-
         from uuvgen.errors import ArtefactError
+        from uuvgen.io.info import describe
 
         d = describe(artefact, full=full)
         if as_json:

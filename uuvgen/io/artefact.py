@@ -82,6 +82,7 @@ def _new_dataset(group, name: str, shape: tuple, units: str,
     """A dataset chunked along time (when long) and labelled with units, columns, frame."""
     chunks = (CHUNK_ROWS,) + tuple(shape[1:]) if len(shape) >= 1 and shape[0] > CHUNK_ROWS else None
     ds = group.create_dataset(name, shape=shape, chunks=chunks, **create)
+    _keep(ds)
     ds.attrs["units"] = units
     if columns is not None:
         ds.attrs["columns"] = ",".join(columns)
@@ -101,15 +102,45 @@ def _root_attrs(f, kind: str, attrs: dict[str, Any]) -> None:
         f.attrs[k] = _attr_value(v)
 
 
-def abandon(f: Any) -> None:
-    """Close an h5py File whose contents are being thrown away, without HDF5 writing to the
-    disk again: its descriptor is pointed at /dev/null first. After a write error (a full
-    disk) HDF5 would otherwise retry the failed writes as each handle is closed or
-    garbage-collected, print tracebacks from ``__dealloc__``, and can crash the process."""
+# Datasets created in files being written, kept open until their file is closed: closing a
+# dataset flushes its chunk cache, and a flush that fails in ``__dealloc__`` (a full disk)
+# is swallowed by h5py and leaves HDF5 in a broken state.
+_KEEP: list[list[Any]] = []  # one list per file being written (innermost last)
+# Handles of files abandoned after a failed write, never released (see ``abandon``).
+_GRAVEYARD: list[Any] = []
+
+
+def _keep(ds: Any) -> None:
+    if _KEEP:
+        _KEEP[-1].append(ds)
+
+
+def poisoned() -> bool:
+    """Whether a file was abandoned after a failed write in this process: its HDF5 handles
+    must never be released, so the CLI ends with ``os._exit`` (no interpreter teardown)."""
+    return bool(_GRAVEYARD)
+
+
+def bury(*objs: Any) -> None:
+    """Keep ``objs`` (h5py handles, or an exception whose traceback holds some) alive for
+    the rest of the process, when a file was abandoned."""
+    if _GRAVEYARD:
+        _GRAVEYARD.extend(objs)
+
+
+def abandon(f: Any, held: list[Any] | None = None, failed: bool = True) -> None:
+    """Give up an h5py File whose contents are being thrown away, so that nothing of it
+    touches the disk again and nothing crashes.
+
+    Its descriptor is first pointed at /dev/null. After an interruption (``failed``
+    False) the file is then closed normally. After a failed write (a full disk, an I/O
+    error; ``failed``) HDF5 2.x is left with handles whose release crashes the process
+    (a segfault or bus error, even after ``File.close()``): the file and its handles
+    (``held``) are kept alive instead, never released, and :func:`poisoned` tells the CLI
+    to end without interpreter teardown."""
     with contextlib.suppress(Exception):
         if not f.id.valid:
             return
-    with contextlib.suppress(Exception):
         fd = f.id.get_vfd_handle()
         if isinstance(fd, int) and fd > 2:
             nul = os.open(os.devnull, os.O_RDWR)
@@ -117,12 +148,13 @@ def abandon(f: Any) -> None:
                 os.dup2(nul, fd)
             finally:
                 os.close(nul)
-    for _ in range(3):
+    if not failed:
         try:
             f.close()
             return
-        except Exception:  # noqa: BLE001 - keep closing: nothing of this file is kept
-            continue
+        except Exception:  # noqa: BLE001 - the close failed too: bury it
+            pass
+    _GRAVEYARD.append((f, held))
 
 
 @contextlib.contextmanager
@@ -136,13 +168,19 @@ def create_artefact(path: str | os.PathLike, kind: str, attrs: dict[str, Any] | 
     p = check_output_path(path, force)
     with atomic_path(p, force=force) as tmp:
         f = h5py.File(tmp, "w")
+        held: list[Any] = []
+        _KEEP.append(held)
         try:
             _root_attrs(f, kind, attrs or {})
             yield f
             f.close()  # flushes: may fail on a full disk
-        except BaseException:
-            abandon(f)
+        except BaseException as exc:
+            # before any handle is dropped; an Exception may be a failed write (disk full)
+            abandon(f, held, failed=isinstance(exc, Exception))
             raise
+        finally:
+            with contextlib.suppress(ValueError):
+                _KEEP.remove(held)
 
 
 def _open_input(p: Path):
@@ -327,12 +365,12 @@ class TrajectoryStream:
         return self
 
     def __exit__(self, *exc):
-        # drop the dataset handles before the file is closed (or abandoned on an error)
-        self._ds = {}
-        self.nav = None
         try:
-            return self._cm.__exit__(*exc)
-        finally:
+            return self._cm.__exit__(*exc)  # closes (or abandons) the file first
+        finally:  # then the handles go (or are buried with an abandoned file)
+            bury(self._ds, self.nav, self.f)
+            self._ds = {}
+            self.nav = None
             self.f = None
 
     def write_truth_rows(self, first: int, att, vel_n, rate_b, speed) -> None:

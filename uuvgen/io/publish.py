@@ -68,10 +68,22 @@ def temp_prefix(path: Path) -> str:
 # --------------------------------------------------------------------------------------
 # Errors
 # --------------------------------------------------------------------------------------
-def os_reason(exc: BaseException) -> str:
-    """The short reason of an OS error: ``strerror`` of its errno, else its first line."""
+_ERRNO = re.compile(r"\berrno = (\d+)")
+
+
+def error_number(exc: BaseException) -> int | None:
+    """The errno of an OS error, or the one HDF5 reports in its message ("errno = 28")."""
     code = getattr(exc, "errno", None)
     if isinstance(code, int) and code > 0:
+        return code
+    m = _ERRNO.search(str(exc))
+    return int(m.group(1)) if m else None
+
+
+def os_reason(exc: BaseException) -> str:
+    """The short reason of an OS error: ``strerror`` of its errno, else its first line."""
+    code = error_number(exc)
+    if code is not None:
         return os.strerror(code)
     text = str(exc).strip().splitlines()
     return text[0] if text else type(exc).__name__
@@ -477,7 +489,8 @@ def published_file(target: str | os.PathLike, force: bool | None = None) -> Iter
         yield tmp
     except BaseException as exc:
         pub.drop(tmp)
-        if isinstance(exc, OSError):
+        if isinstance(exc, OSError) or isinstance(exc, Exception) and \
+                error_number(exc) is not None:  # h5py reports some as RuntimeError
             raise output_error(p, exc, tmp) from exc
         raise
     if outer is None:
@@ -499,7 +512,8 @@ def published_directory(target: str | os.PathLike, force: bool | None = None,
         yield tmp
     except BaseException as exc:
         pub.drop(tmp)
-        if isinstance(exc, OSError):
+        if isinstance(exc, OSError) or isinstance(exc, Exception) and \
+                error_number(exc) is not None:
             raise output_error(p, exc, tmp, tmp.parent) from exc
         try:
             import sqlite3
