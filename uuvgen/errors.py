@@ -61,3 +61,27 @@ class ResourceError(UuvgenError):
     user gave (an output, not its temporary)."""
 
     exit_code = 5
+
+
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP arrived (the CLI turns them into this): unwinds like
+    KeyboardInterrupt, so temporaries are removed. Exit code 128 + ``signum``."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+# Signals the CLI caught (SIGINT, SIGTERM, SIGHUP). Its handler raises at once, but a raise
+# can land where Python swallows it (a weakref callback, a __del__): nothing is published
+# while one is pending (``uuvgen.io.publish``), whatever happened to the exception.
+PENDING: list[int] = []
+_SIGINT = 2
+
+
+def raise_pending() -> None:
+    """Raise KeyboardInterrupt / :class:`Terminated` for a signal caught and pending."""
+    if PENDING:
+        if PENDING[0] == _SIGINT:
+            raise KeyboardInterrupt
+        raise Terminated(PENDING[0])

@@ -61,6 +61,10 @@ def main() -> None:
     except SystemExit:
         raise
     except typer.Exit as exc:
+        from uuvgen.errors import PENDING
+
+        if PENDING and exc.exit_code == 130:  # typer turned our KeyboardInterrupt into this
+            sys.stderr.write("uuvgen: error: interrupted\n")
         finish(exc.exit_code)
     except typer.Abort:
         sys.stderr.write("uuvgen: error: aborted\n")
@@ -71,9 +75,10 @@ def main() -> None:
             if text.strip():  # (typer's rich help printed itself when the error was made)
                 sys.stdout.write(text.rstrip("\n") + "\n")
             sys.exit(2)
-        from uuvgen.cli.common import DEBUG, Signalled
+        from uuvgen.cli.common import DEBUG
+        from uuvgen.errors import Terminated
 
-        if DEBUG and not isinstance(exc, KeyboardInterrupt | Signalled):
+        if DEBUG and not isinstance(exc, KeyboardInterrupt | Terminated):
             raise
         finish(report(exc))
     finish(rv if isinstance(rv, int) else 0)

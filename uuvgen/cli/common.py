@@ -13,45 +13,83 @@ from typing import Any
 
 import typer
 
+from uuvgen.errors import PENDING, raise_pending
+
 DEBUG = os.environ.get("UUVGEN_DEBUG", "") not in ("", "0")
 MAX_LINE = 1000  # characters of an error line; the rest is cut, saying how much
 
 
-class Signalled(BaseException):
-    """SIGTERM or SIGHUP arrived: unwinds like KeyboardInterrupt, so temporaries go."""
-
-    def __init__(self, signum: int) -> None:
-        super().__init__(signum)
-        self.signum = signum
-
-
-_caught: int | None = None
+REDELIVER_S = 0.25  # a signal's exception is raised again this often until it lands
 
 
 def _on_signal(signum: int, frame: Any) -> None:
-    global _caught
-    if _caught is not None:  # already unwinding: let the clean-up finish
-        return
-    _caught = signum
     import signal
 
-    if signum == signal.SIGINT:
-        raise KeyboardInterrupt
-    raise Signalled(signum)
+    if not PENDING:
+        PENDING.append(signum)
+    # a raise may be swallowed (in a weakref callback, a __del__): raise again soon
+    if _swallowing(frame):
+        signal.setitimer(signal.ITIMER_REAL, 0.01)
+        return
+    signal.setitimer(signal.ITIMER_REAL, REDELIVER_S)
+    raise_pending()
+
+
+def _on_alarm(signum: int, frame: Any) -> None:
+    import signal
+
+    if PENDING:
+        signal.setitimer(signal.ITIMER_REAL, 0.01 if _swallowing(frame) else REDELIVER_S)
+        if not _swallowing(frame):
+            raise_pending()
+
+
+def _swallowing(frame: Any) -> bool:
+    """Whether an exception raised in ``frame`` would be swallowed by Python (a weakref
+    callback or a finaliser: "Exception ignored in ...")."""
+    code = getattr(frame, "f_code", None)
+    return code is not None and (code.co_name in ("__del__", "remove", "_remove_dead_weakref")
+                                 or code.co_filename.endswith("weakref.py"))
+
+
+def _unraisable(info: Any) -> None:
+    """Silence a signal's exception that Python could not raise (it is raised again)."""
+    from uuvgen.errors import Terminated
+
+    if info.exc_type is not None and issubclass(info.exc_type, KeyboardInterrupt | Terminated):
+        return
+    sys.__unraisablehook__(info)
+
+
+def delivered() -> None:
+    """The process is ending (a signal's exception reached the top, or any exit): stop
+    re-raising, and ignore further signals while the error is reported."""
+    import signal
+
+    if not PENDING:
+        return
+    with contextlib.suppress(Exception):
+        for sig in (signal.SIGALRM, signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+            signal.signal(sig, signal.SIG_IGN)
+        signal.setitimer(signal.ITIMER_REAL, 0)
 
 
 def install_signal_handlers() -> None:
-    """SIGINT, SIGTERM and SIGHUP raise (KeyboardInterrupt / :class:`Signalled`) once; a
-    second signal during the clean-up is ignored. Only in the main thread."""
+    """SIGINT, SIGTERM and SIGHUP raise KeyboardInterrupt / :class:`~uuvgen.errors.Terminated`
+    (again every REDELIVER_S until the exception reaches the top), so temporaries are
+    removed and nothing is published. Only in the main thread; an ignored signal (nohup)
+    stays ignored."""
     import signal
     import threading
 
     if threading.current_thread() is not threading.main_thread():
         return
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-        if signal.getsignal(sig) in (signal.SIG_IGN,):  # nohup: keep ignoring
+        if signal.getsignal(sig) == signal.SIG_IGN:
             continue
         signal.signal(sig, _on_signal)
+    signal.signal(signal.SIGALRM, _on_alarm)
+    sys.unraisablehook = _unraisable
 
 
 def one_line(message: str) -> str:
@@ -84,13 +122,19 @@ def exit_status(exc: BaseException) -> tuple[int, str | None]:
     """The exit code and the one-line message (None: exit silently) for ``exc``."""
     import signal
 
-    from uuvgen.errors import EXIT_INTERNAL, EXIT_RESOURCE, EXIT_SIGNAL_BASE, UuvgenError
+    from uuvgen.errors import (
+        EXIT_INTERNAL,
+        EXIT_RESOURCE,
+        EXIT_SIGNAL_BASE,
+        Terminated,
+        UuvgenError,
+    )
 
     if isinstance(exc, UuvgenError):
         return exc.exit_code, str(exc)
     if isinstance(exc, KeyboardInterrupt):
         return EXIT_SIGNAL_BASE + signal.SIGINT, "interrupted"
-    if isinstance(exc, Signalled):
+    if isinstance(exc, Terminated):
         return EXIT_SIGNAL_BASE + exc.signum, \
             f"terminated by {signal.Signals(exc.signum).name}"
     if isinstance(exc, BrokenPipeError):  # the reader of stdout went away
@@ -129,9 +173,10 @@ def _silence_stdout() -> None:
 
 def report(exc: BaseException) -> int:
     """Print ``exc`` as one line on stderr (or nothing); return its exit code."""
-    from uuvgen.io.artefact import bury
-
-    bury(exc)  # its traceback may hold handles of an abandoned HDF5 file
+    delivered()
+    artefact = sys.modules.get("uuvgen.io.artefact")
+    if artefact is not None:
+        artefact.bury(exc)  # its traceback may hold handles of an abandoned HDF5 file
     code, message = exit_status(exc)
     if message is None:
         _silence_stdout()
@@ -145,6 +190,7 @@ def report(exc: BaseException) -> int:
 def finish(code: int) -> None:
     """End the process with ``code``. After an HDF5 file was abandoned on a failed write,
     without interpreter teardown (``os._exit``), which would release its handles."""
+    delivered()
     artefact = sys.modules.get("uuvgen.io.artefact")  # (not imported: nothing to bury)
     if artefact is not None and artefact.poisoned():
         for stream in (sys.stdout, sys.stderr):
@@ -165,7 +211,9 @@ def guarded(func: Callable) -> Callable:
         except (typer.Exit, SystemExit, GeneratorExit):
             raise
         except BaseException as exc:
-            if DEBUG and not isinstance(exc, KeyboardInterrupt | Signalled):
+            from uuvgen.errors import Terminated
+
+            if DEBUG and not isinstance(exc, KeyboardInterrupt | Terminated):
                 raise
             raise typer.Exit(report(exc)) from None
 

@@ -41,11 +41,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from uuvgen.errors import ResourceError, UsageError
+from uuvgen.errors import ResourceError, UsageError, raise_pending
 
 STALE_AGE_S = 24 * 3600.0     # a temporary this old is swept whatever its writer
 _NAME_KEEP = 96               # characters of the output name kept in a temporary's name
-_PART = re.compile(r"^\..*\.(?:(?P<pid>\d+)-(?P<host>[0-9a-f]{8})\.)?[a-z0-9_]{8}\.part$")
+_PART = re.compile(r"^\.(?P<name>.*?)\.(?:(?P<pid>\d+)-(?P<host>[0-9a-f]{8})\.)?"
+                   r"[a-z0-9_]{8}\.part$")
 
 
 def _host_tag() -> str:
@@ -275,9 +276,10 @@ def default_mode(directory: bool = False) -> int:
 
 
 @contextlib.contextmanager
-def _signals_deferred() -> Iterator[None]:
-    """Hold SIGINT/SIGTERM/SIGHUP while outputs change names (delivered right after)."""
-    sigs = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
+def signals_deferred() -> Iterator[None]:
+    """Hold SIGINT/SIGTERM/SIGHUP (and the CLI's re-delivery alarm) while outputs change
+    names or temporaries are removed; they are delivered right after."""
+    sigs = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGALRM}
     try:
         old = signal.pthread_sigmask(signal.SIG_BLOCK, sigs)
     except (AttributeError, OSError, ValueError):  # pragma: no cover - not POSIX
@@ -355,21 +357,24 @@ class Publication:
 
     def drop(self, tmp: Path) -> None:
         """Forget (and remove) the temporary ``tmp`` reserved by this transaction."""
-        for e in list(self.entries):
-            if e.tmp == tmp:
-                _remove(e.work if e.work is not None else e.tmp)
-                self.entries.remove(e)
+        with signals_deferred():
+            for e in list(self.entries):
+                if e.tmp == tmp:
+                    _remove(e.work if e.work is not None else e.tmp)
+                    self.entries.remove(e)
 
     # ---- the end of a transaction --------------------------------------------------
     def discard(self) -> None:
         """Remove every temporary (after a failure, and after publishing)."""
-        for e in self.entries:
-            _remove(e.work if e.work is not None else e.tmp)
+        with signals_deferred():
+            for e in self.entries:
+                _remove(e.work if e.work is not None else e.tmp)
 
     def commit(self) -> None:
-        """Publish every output, or none of them."""
-        with _signals_deferred():
+        """Publish every output, or none of them (none once a signal was caught)."""
+        with signals_deferred():
             try:
+                raise_pending()
                 self._commit()
             except BaseException:
                 self._rollback()
