@@ -23,7 +23,15 @@ app = typer.Typer(
 )
 
 
+_registered = False
+
+
 def _register() -> None:
+    """Add every command to ``app`` (once)."""
+    global _registered
+    if _registered:
+        return
+    _registered = True
     from uuvgen.cli import (
         check,
         evaluate,

@@ -18,15 +18,17 @@ import numpy as np
 
 from uuvgen.data import COMMAND_DATASETS, IMU_DATASETS, NAV_DATASETS
 
-# group -> (required datasets, optional datasets); the first required one is the axis
-# whose length every dataset of the group shares. Columns: 3 for N x 3 datasets, else 1-D.
-_TRAJECTORY_GROUPS: dict[str, tuple[tuple[str, ...], tuple[str, ...], dict[str, int]]] = {
+# group -> (required datasets, optional datasets, columns); the first required one is the
+# axis whose length every dataset of the group shares. Columns: None for a 1-D dataset
+# (N,), an integer C for (N, C), 0 for (N, any).
+_Cols = dict[str, int | None]
+_TRAJECTORY_GROUPS: dict[str, tuple[tuple[str, ...], tuple[str, ...], _Cols]] = {
     "nav": (("t", "lat", "lon", "depth", "att", "vel_n"), ("vel_b", "rate_b"),
-            {k: (3 if cols else 1) for k, (_, cols, _) in NAV_DATASETS.items()}),
+            {k: (len(cols) if cols else None) for k, (_, cols, _) in NAV_DATASETS.items()}),
     "imu": (tuple(IMU_DATASETS), (),
-            {k: (3 if cols else 1) for k, (_, cols, _) in IMU_DATASETS.items()}),
+            {k: (len(cols) if cols else None) for k, (_, cols, _) in IMU_DATASETS.items()}),
     "commands": (("t",), tuple(k for k in COMMAND_DATASETS if k != "t"),
-                 {k: 1 for k in COMMAND_DATASETS}),
+                 {k: None for k in COMMAND_DATASETS}),
 }
 # root attributes that readers take as numbers, per kind: name -> "int" | "real" | "positive"
 _NUMERIC_ATTRS: dict[str, dict[str, str]] = {
@@ -134,9 +136,9 @@ def _dataset_problems(obj: Any, where: str, *, length: int | None, columns: int 
     shape = obj.shape
     if shape is None or len(shape) == 0:
         return out + [f"{where} is a scalar, expected one value per sample"], None
-    want = "(N,)" if columns in (None, 1) else f"(N, {columns})"
-    if columns in (None, 1) and len(shape) != 1 or columns not in (None, 1) and \
-            (len(shape) != 2 or shape[1] != columns):
+    want = "(N,)" if columns is None else "(N, C)" if columns == 0 else f"(N, {columns})"
+    if columns is None and len(shape) != 1 or columns is not None and \
+            (len(shape) != 2 or columns and shape[1] != columns):
         out.append(f"{where} has shape {tuple(shape)}, expected {want}")
         return out, int(shape[0])
     if length is not None and shape[0] != length:
@@ -168,7 +170,7 @@ def _trajectory(f: Any) -> list[str]:
         if axis not in g:
             out.append(f"/{gname}/{axis} is missing")
             continue
-        probs, n = _dataset_problems(g[axis], f"/{gname}/{axis}", length=None, columns=1)
+        probs, n = _dataset_problems(g[axis], f"/{gname}/{axis}", length=None, columns=None)
         out += probs
         if probs:
             n = None
@@ -192,7 +194,7 @@ def _table(g: Any, where: str, required: tuple[str, ...], kinds: dict[str, str])
             out.append(f"{where}/{ds} is missing")
     names = [d for d in required if d in g] + sorted(d for d in g if d not in required)
     for ds in names:
-        probs, m = _dataset_problems(g[ds], f"{where}/{ds}", length=n, columns=1,
+        probs, m = _dataset_problems(g[ds], f"{where}/{ds}", length=n, columns=None,
                                      kind=kinds.get(ds, "number"))
         out += probs
         if n is None and not probs:
@@ -215,7 +217,7 @@ def _segments(f: Any) -> list[str]:
         out += _table(sub, f"/{ch}", _SEGMENT_REQUIRED, kinds)
         if "change_points_s" in g:
             out += _dataset_problems(g["change_points_s"], f"/{ch}/change_points_s",
-                                     length=None, columns=1)[0]
+                                     length=None, columns=None)[0]
     return out
 
 
@@ -251,7 +253,7 @@ def _evaluation(f: Any) -> list[str]:
     elif "t" not in g:
         out.append("/reference/t is missing")
     else:
-        probs, n = _dataset_problems(g["t"], "/reference/t", length=None, columns=1)
+        probs, n = _dataset_problems(g["t"], "/reference/t", length=None, columns=None)
         out += probs
         n = None if probs else n
     names = _text(f.attrs.get("candidates"))
@@ -264,7 +266,7 @@ def _evaluation(f: Any) -> list[str]:
         return out
     for ds in e:
         out += _dataset_problems(e[ds], f"/errors/{ds}", length=n,
-                                 columns=ncand if ncand is not None else 1)[0]
+                                 columns=ncand if ncand is not None else 0)[0]
     try:
         summary = json.loads(_text(f.attrs.get("summary")) or "")
         thresholds = json.loads(_text(f.attrs.get("thresholds")) or "")
