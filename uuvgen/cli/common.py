@@ -155,9 +155,10 @@ def exit_status(exc: BaseException) -> tuple[int, str | None]:
         ctx = getattr(exc, "ctx", None)
         path = str(getattr(ctx, "command_path", "") or "uuvgen")
         sub = path.partition(" ")[2]
+        format_message: Callable[[], str] = exc.format_message  # type: ignore[attr-defined]
+        text = format_message()
         return int(getattr(exc, "exit_code", 2) or 2), \
-            f"{sub + ': ' if sub else ''}{exc.format_message()} " \
-            f"(see {path} --help)"  # type: ignore[attr-defined]
+            f"{sub + ': ' if sub else ''}{text} (see {path} --help)"
     first = (str(exc).strip().splitlines() or [""])[0]
     return EXIT_INTERNAL, (f"internal error: {type(exc).__name__}: {first} (a bug: "
                            "UUVGEN_DEBUG=1 shows the traceback)")

@@ -7,26 +7,26 @@ import typer
 from uuvgen.cli.common import guarded, print_json
 
 KINDS = ("mission", "vehicle", "imu", "thresholds")
+MODELS = {"mission": ("uuvgen.config.mission", "Mission"),
+          "vehicle": ("uuvgen.config.vehicle", "Vehicle"),
+          "imu": ("uuvgen.config.imu", "ImuSpec"),
+          "thresholds": ("uuvgen.evaluate.thresholds", "Thresholds")}
 
 
 def register(app: typer.Typer) -> None:
     @app.command("schema", no_args_is_help=True)
     @guarded
     def schema_cmd(kind: str = typer.Argument(..., help="mission, vehicle, imu or thresholds")) -> None:
-        """Print the JSON Schema of a mission, vehicle or IMU file.
+        """Print the JSON Schema of a mission, vehicle, IMU or thresholds file.
 
         Example: uuvgen schema mission > mission.schema.json
         """
+        import importlib
+
         from uuvgen.errors import UsageError
 
-        if kind == "mission":
-            from uuvgen.config.mission import Mission as model
-        elif kind == "vehicle":
-            from uuvgen.config.vehicle import Vehicle as model
-        elif kind == "imu":
-            from uuvgen.config.imu import ImuSpec as model
-        elif kind == "thresholds":
-            from uuvgen.evaluate.thresholds import Thresholds as model
-        else:
+        if kind not in MODELS:
             raise UsageError(f"schema: unknown kind {kind!r}; expected one of {', '.join(KINDS)}")
+        module, name = MODELS[kind]
+        model = getattr(importlib.import_module(module), name)
         print_json(model.model_json_schema())

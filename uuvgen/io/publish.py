@@ -179,11 +179,11 @@ def sweep(directory: str | os.PathLike, now: float | None = None) -> list[Path]:
     if not _HOST:
         _HOST = _host_tag()
     try:
-        entries = list(os.scandir(directory))
+        entries = list(os.scandir(os.fspath(directory)))
     except OSError:
         return removed
     for e in entries:
-        m = _PART.match(e.name)
+        m = _PART.match(str(e.name))
         if m is None:
             continue
         try:
