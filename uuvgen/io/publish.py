@@ -30,14 +30,12 @@ import contextvars
 import errno
 import os
 import re
-import shutil
 import signal
 import stat
 import tempfile
 import time
 import zlib
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -50,9 +48,7 @@ _PART = re.compile(r"^\.(?P<name>.*?)\.(?:(?P<pid>\d+)-(?P<host>[0-9a-f]{8})\.)?
 
 
 def _host_tag() -> str:
-    import socket
-
-    return f"{zlib.crc32(socket.gethostname().encode()) & 0xFFFFFFFF:08x}"
+    return f"{zlib.crc32(os.uname().nodename.encode()) & 0xFFFFFFFF:08x}"
 
 
 _HOST = ""
@@ -174,7 +170,7 @@ def sweep(directory: str | os.PathLike, now: float | None = None) -> list[Path]:
     Returns what was removed; errors are ignored (a sweep never fails a publish)."""
     removed: list[Path] = []
     now = time.time() if now is None else now
-    uid = os.geteuid()
+    uid = os.geteuid() if hasattr(os, "geteuid") else None
     global _HOST
     if not _HOST:
         _HOST = _host_tag()
@@ -188,7 +184,7 @@ def sweep(directory: str | os.PathLike, now: float | None = None) -> list[Path]:
             continue
         try:
             st = e.stat(follow_symlinks=False)
-            if st.st_uid != uid or stat.S_ISLNK(st.st_mode):
+            if uid is not None and st.st_uid != uid or stat.S_ISLNK(st.st_mode):
                 continue
             old = now - st.st_mtime > STALE_AGE_S
             pid = m.group("pid")
@@ -197,6 +193,8 @@ def sweep(directory: str | os.PathLike, now: float | None = None) -> list[Path]:
             if not (old or dead):
                 continue
             if stat.S_ISDIR(st.st_mode):
+                import shutil
+
                 shutil.rmtree(e.path)
             else:
                 os.unlink(e.path)
@@ -262,6 +260,8 @@ def _publish_new(tmp: Path, target: Path, is_dir: bool) -> None:
 def _remove(path: Path) -> None:
     with contextlib.suppress(FileNotFoundError, NotADirectoryError):
         if path.is_dir() and not path.is_symlink():
+            import shutil
+
             shutil.rmtree(path)
         else:
             os.unlink(path)
@@ -294,28 +294,33 @@ def signals_deferred() -> Iterator[None]:
 # --------------------------------------------------------------------------------------
 # Transactions
 # --------------------------------------------------------------------------------------
-@dataclass
 class _Entry:
-    target: Path
-    tmp: Path
-    force: bool
-    work: Path | None = None   # a directory output's private working directory
-    replaceable: Callable[[Path], bool] | None = None
-    backup: Path | None = None
-    published: bool = False
+    """One reserved output: its target, temporary, and how it is published."""
+
+    __slots__ = ("target", "tmp", "force", "work", "replaceable", "backup", "published")
+
+    def __init__(self, target: Path, tmp: Path, force: bool, work: Path | None = None,
+                 replaceable: Callable[[Path], bool] | None = None) -> None:
+        self.target = target
+        self.tmp = tmp
+        self.force = force
+        self.work = work  # a directory output's private working directory
+        self.replaceable = replaceable
+        self.backup: Path | None = None
+        self.published = False
 
     @property
     def is_dir(self) -> bool:
         return self.work is not None
 
 
-@dataclass
 class Publication:
     """One all-or-none set of outputs (see :func:`publishing`)."""
 
-    force: bool = False
-    entries: list[_Entry] = field(default_factory=list)
-    swept: set[Path] = field(default_factory=set)
+    def __init__(self, force: bool = False) -> None:
+        self.force = force
+        self.entries: list[_Entry] = []
+        self.swept: set[Path] = set()
 
     def _reserve(self, target: Path, force: bool | None, is_dir: bool,
                  replaceable: Callable[[Path], bool] | None) -> bool:
