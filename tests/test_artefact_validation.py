@@ -222,7 +222,7 @@ def test_evaluation_errors_of_wrong_length(tmp_path, cli):
         del f["errors/depth"]
         f["errors/depth"] = np.zeros((5, 1))
     code, _, err = cli("plot", p, "-o", tmp_path / "e.png", "-q")
-    assert code == 3 and "/errors/depth has 5 rows, expected 11" in err
+    assert code == 3 and "/errors/depth has 5 rows, expected 11 (as /reference/t)" in err
 
 
 @pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no FIFOs on this platform")

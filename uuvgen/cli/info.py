@@ -77,7 +77,7 @@ def _print(d: dict) -> None:
         head.add_row(f"[bold]time span[/bold] {escape(axis)}", span)
     c.print(head)
     if d["problems"]:
-        probs = Table(title="problems (the artefact contract is broken)", title_justify="left",
+        probs = Table(title="problems", title_justify="left",
                       show_header=False, box=None, pad_edge=False)
         for text in d["problems"]:
             probs.add_row("[bold red]![/bold red]", escape(text))

@@ -117,7 +117,7 @@ def root_problems(attrs: Any, kind: str) -> list[str]:
 
 
 def _dataset_problems(obj: Any, where: str, *, length: int | None, columns: int | None,
-                      kind: str = "number") -> tuple[list[str], int | None]:
+                      kind: str = "number", axis: str = "") -> tuple[list[str], int | None]:
     """Problems of one dataset; returns them and its length (None when not a dataset)."""
     import h5py
 
@@ -142,7 +142,8 @@ def _dataset_problems(obj: Any, where: str, *, length: int | None, columns: int 
         out.append(f"{where} has shape {tuple(shape)}, expected {want}")
         return out, int(shape[0])
     if length is not None and shape[0] != length:
-        out.append(f"{where} has {shape[0]} rows, expected {length}")
+        out.append(f"{where} has {shape[0]} rows, expected {length}"
+                   + (f" (as {axis})" if axis else ""))
     return out, int(shape[0])
 
 
@@ -181,7 +182,8 @@ def _trajectory(f: Any) -> list[str]:
                 if ds in required:
                     out.append(f"/{gname}/{ds} is missing")
                 continue
-            out += _dataset_problems(g[ds], f"/{gname}/{ds}", length=n, columns=cols[ds])[0]
+            out += _dataset_problems(g[ds], f"/{gname}/{ds}", length=n, columns=cols[ds],
+                                     axis=f"/{gname}/{axis}")[0]
     return out
 
 
@@ -266,7 +268,8 @@ def _evaluation(f: Any) -> list[str]:
         return out
     for ds in e:
         out += _dataset_problems(e[ds], f"/errors/{ds}", length=n,
-                                 columns=ncand if ncand is not None else 0)[0]
+                                 columns=ncand if ncand is not None else 0,
+                                 axis="/reference/t")[0]
     try:
         summary = json.loads(_text(f.attrs.get("summary")) or "")
         thresholds = json.loads(_text(f.attrs.get("thresholds")) or "")

@@ -93,7 +93,8 @@ def output_error(target: Path, exc: BaseException, *hide: Path) -> ResourceError
         reason = reason.replace(str(tmp), str(target))
     other = getattr(exc, "filename", None)
     if other and all(str(other) != str(t) for t in (target, *hide)) \
-            and not any(str(other).startswith(str(t)) for t in hide):
+            and not any(str(other).startswith(str(t)) for t in hide) \
+            and not _PART.match(os.path.basename(str(other))):  # a temporary: not news
         return ResourceError(f"{target}: {other}: {reason}")
     return ResourceError(f"{target}: {reason}")
 
