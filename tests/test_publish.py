@@ -265,10 +265,12 @@ def _tmpfs(where: Path, size: str) -> bool:
 
 
 @pytest.fixture
-def full_disk(tmp_path):
+def full_disk(tmp_path, request):
+    """A small tmpfs (1 MB, or the size given by indirect parametrization)."""
+    size = getattr(request, "param", "1m")
     small = tmp_path / "small"
-    if not _tmpfs(small, "1m"):
-        pytest.skip("mounting a 1 MB tmpfs needs root and mount(8); not available here")
+    if not _tmpfs(small, size):
+        pytest.skip(f"mounting a {size} tmpfs needs root and mount(8); not available here")
     yield small
     subprocess.run(["umount", str(small)], check=False)
 
@@ -290,3 +292,25 @@ def test_full_disk_is_one_line_exit_5_and_no_leftovers(full_disk, tmp_path):
     assert r.returncode == 5, r.stderr
     assert r.stderr == f"uuvgen: error: {out}: No space left on device\n"
     assert os.listdir(full_disk) == []
+
+
+@pytest.mark.parametrize("full_disk", ["64k"], indirect=True)
+def test_segment_outputs_are_all_or_none_on_a_full_disk(full_disk, tmp_path):
+    """`segment -o seg.h5 --plan plan.yaml --plot <full disk>`: the plot fails, so neither the
+    segments artefact nor the plan (which fit elsewhere) is left behind."""
+    csv = Path(os.environ.get("UUVGEN_DATA", "/work/shared/data")) / "remus100_trialG_1hz.csv"
+    if not csv.is_file():
+        csv = ROOT.parent / "shared" / "data" / "remus100_trialG_1hz.csv"
+    if not csv.is_file():
+        pytest.skip("the shared trial logs are not available here")
+    trial = tmp_path / "trial.h5"
+    r = subprocess.run([sys.executable, "-m", "uuvgen", "import", str(csv), "--stern-sign", "-1",
+                        "-o", str(trial), "-q"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    seg, plan, plot = tmp_path / "seg.h5", tmp_path / "plan.yaml", full_disk / "seg.png"
+    r = subprocess.run([sys.executable, "-m", "uuvgen", "segment", str(trial), "--to", "3000",
+                        "-o", str(seg), "--plan", str(plan), "--plot", str(plot), "-q"],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 5 and r.stderr == f"uuvgen: error: {plot}: No space left on device\n"
+    assert not seg.exists() and not plan.exists() and os.listdir(full_disk) == []
+    assert _parts(tmp_path) == []
