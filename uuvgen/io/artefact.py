@@ -74,7 +74,8 @@ def _attr_value(v: Any) -> Any:
 def write_dataset(group, name: str, data: np.ndarray, units: str,
                   columns: tuple[str, ...] | None = None, frame: str | None = None) -> None:
     data = np.asarray(data)
-    _new_dataset(group, name, data.shape, units, columns, frame, data=data)
+    ds = _new_dataset(group, name, data.shape, units, columns, frame, data=data)
+    _flush(ds)
 
 
 def _new_dataset(group, name: str, shape: tuple, units: str,
@@ -82,7 +83,6 @@ def _new_dataset(group, name: str, shape: tuple, units: str,
     """A dataset chunked along time (when long) and labelled with units, columns, frame."""
     chunks = (CHUNK_ROWS,) + tuple(shape[1:]) if len(shape) >= 1 and shape[0] > CHUNK_ROWS else None
     ds = group.create_dataset(name, shape=shape, chunks=chunks, **create)
-    _keep(ds)
     ds.attrs["units"] = units
     if columns is not None:
         ds.attrs["columns"] = ",".join(columns)
@@ -102,17 +102,15 @@ def _root_attrs(f, kind: str, attrs: dict[str, Any]) -> None:
         f.attrs[k] = _attr_value(v)
 
 
-# Datasets created in files being written, kept open until their file is closed: closing a
-# dataset flushes its chunk cache, and a flush that fails in ``__dealloc__`` (a full disk)
-# is swallowed by h5py and leaves HDF5 in a broken state.
-_KEEP: list[list[Any]] = []  # one list per file being written (innermost last)
+def _flush(ds: Any) -> None:
+    """Write a finished dataset's cached chunks now. Dropping the handle would otherwise
+    write them in ``__dealloc__``, where h5py swallows a failure (a full disk): the error
+    would be lost and HDF5 left in a broken state. ``flush`` raises it here instead."""
+    ds.flush()
+
+
 # Handles of files abandoned after a failed write, never released (see ``abandon``).
 _GRAVEYARD: list[Any] = []
-
-
-def _keep(ds: Any) -> None:
-    if _KEEP:
-        _KEEP[-1].append(ds)
 
 
 def poisoned() -> bool:
@@ -128,16 +126,16 @@ def bury(*objs: Any) -> None:
         _GRAVEYARD.extend(objs)
 
 
-def abandon(f: Any, held: list[Any] | None = None, failed: bool = True) -> None:
+def abandon(f: Any, failed: bool = True) -> None:
     """Give up an h5py File whose contents are being thrown away, so that nothing of it
     touches the disk again and nothing crashes.
 
     Its descriptor is first pointed at /dev/null. After an interruption (``failed``
     False) the file is then closed normally. After a failed write (a full disk, an I/O
     error; ``failed``) HDF5 2.x is left with handles whose release crashes the process
-    (a segfault or bus error, even after ``File.close()``): the file and its handles
-    (``held``) are kept alive instead, never released, and :func:`poisoned` tells the CLI
-    to end without interpreter teardown."""
+    (a segfault or bus error, even after ``File.close()``): the file is kept alive
+    instead, never released, as are the handles the caller :func:`bury`-s, and
+    :func:`poisoned` tells the CLI to end without interpreter teardown."""
     with contextlib.suppress(Exception):
         if not f.id.valid:
             return
@@ -154,7 +152,7 @@ def abandon(f: Any, held: list[Any] | None = None, failed: bool = True) -> None:
             return
         except Exception:  # noqa: BLE001 - the close failed too: bury it
             pass
-    _GRAVEYARD.append((f, held))
+    _GRAVEYARD.append(f)
 
 
 @contextlib.contextmanager
@@ -168,19 +166,14 @@ def create_artefact(path: str | os.PathLike, kind: str, attrs: dict[str, Any] | 
     p = check_output_path(path, force)
     with atomic_path(p, force=force) as tmp:
         f = h5py.File(tmp, "w")
-        held: list[Any] = []
-        _KEEP.append(held)
         try:
             _root_attrs(f, kind, attrs or {})
             yield f
             f.close()  # flushes: may fail on a full disk
         except BaseException as exc:
             # before any handle is dropped; an Exception may be a failed write (disk full)
-            abandon(f, held, failed=isinstance(exc, Exception))
+            abandon(f, failed=isinstance(exc, Exception))
             raise
-        finally:
-            with contextlib.suppress(ValueError):
-                _KEEP.remove(held)
 
 
 def _open_input(p: Path):
@@ -400,6 +393,7 @@ class TrajectoryStream:
             ds = _new_dataset(g, name, (m, 3), *units[name], dtype="f8")
             for i in range(0, m, CHUNK_ROWS * 8):
                 ds[i:i + CHUNK_ROWS * 8] = inc[i:i + CHUNK_ROWS * 8] / dt
+            _flush(ds)
 
     def write_commands(self, commands: Commands) -> None:
         _write_group(self.f, "commands", commands, COMMAND_DATASETS)
