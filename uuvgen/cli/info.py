@@ -10,6 +10,9 @@ from uuvgen.cli.common import console, guarded, print_json
 
 HELP = """Print what an artefact holds: kind, version, inputs, groups, sample counts, time span and provenance.
 
+A file that breaks the artefact contract (a dataset of the wrong dtype, shape or length,
+a malformed attribute) is described with its problems listed, and the exit code is 3.
+
 Examples:
 
   uuvgen info run.h5
@@ -30,21 +33,28 @@ def register(app: typer.Typer) -> None:
         as_json: bool = typer.Option(False, "--json", help="Print the description as JSON."),
         full: bool = typer.Option(False, "--full", help="With --json: include the input texts."),
     ) -> None:
+        from uuvgen.errors import ArtefactError
         from uuvgen.io.info import describe
 
         d = describe(artefact, full=full)
         if as_json:
             print_json(d)
-            return
-        _print(d)
+        else:
+            _print(d)
+        if d["problems"]:  # described above; the exit code says the file is unusable
+            n = len(d["problems"])
+            raise ArtefactError(f"{artefact}: not a valid {d.get('kind')} artefact: "
+                                f"{d['problems'][0]}" + (f" (and {n - 1} more, listed above)"
+                                                         if n > 1 else ""))
 
 
 def _fmt_bytes(n: int) -> str:
+    x = float(n)
     for unit in ("B", "kB", "MB", "GB"):
-        if n < 1000 or unit == "GB":
-            return f"{n:.0f} {unit}" if unit == "B" else f"{n:.1f} {unit}"
-        n /= 1000
-    return f"{n} B"
+        if x < 1000 or unit == "GB":
+            return f"{x:.0f} {unit}" if unit == "B" else f"{x:.1f} {unit}"
+        x /= 1000
+    return f"{x} B"
 
 
 def _short(v, width: int = 100) -> str:
@@ -64,9 +74,16 @@ def _print(d: dict) -> None:
     head.add_row("[bold]written by[/bold]", escape(f"uuvgen {d.get('uuvgen_version')} at "
                                                    f"{d.get('created')}"))
     for axis, (t0, t1) in d["time_span_s"].items():
-        head.add_row(f"[bold]time span[/bold] {escape(axis)}", f"{t0:g} .. {t1:g} s "
-                     f"({t1 - t0:g} s)")
+        span = f"{t0:g} .. {t1:g} s ({t1 - t0:g} s)" if t0 is not None and t1 is not None \
+            else f"{t0} .. {t1} (not finite)"
+        head.add_row(f"[bold]time span[/bold] {escape(axis)}", span)
     c.print(head)
+    if d["problems"]:
+        probs = Table(title="problems", title_justify="left",
+                      show_header=False, box=None, pad_edge=False)
+        for text in d["problems"]:
+            probs.add_row("[bold red]![/bold red]", escape(text))
+        c.print(probs)
 
     groups = Table(title="groups", title_justify="left", box=None, pad_edge=False)
     for col in ("dataset", "shape", "units", "columns / frame"):

@@ -259,25 +259,27 @@ def _infer(result: Any, traj: Any, o: dict[str, Any], vehicle: Any) -> Any:
 def _write(result: Any, signals: dict, plan: Any, o: dict[str, Any]) -> None:
     """The segments artefact, the plan YAML and the figure the options ask for."""
     from uuvgen.io.artefact import atomic_path
+    from uuvgen.io.publish import publishing
     from uuvgen.io.segments import write_segments
     from uuvgen.segment import plan_to_yaml
 
     trial = o["trial"]
-    if o["output"] is not None:
-        write_segments(o["output"], result, force=o["force"])
-    if plan is not None:
-        w0, w1 = result.window_s
-        header = (f"Mission plan inferred by `uuvgen segment` from {trial}, window "
-                  f"{w0:g}..{w1:g} s.\nNo vehicle: run `uuvgen generate {o['plan'].name} "
-                  "--vehicle vehicle.yaml` to re-create the trial's manoeuvres.")
-        with atomic_path(o["plan"]) as tmp:
-            tmp.write_text(plan_to_yaml(plan, header=header))
-    if o["plot"] is not None:
-        from uuvgen.plot.segments import plot_segments
+    with publishing(force=o["force"]):  # all outputs or none
+        if o["output"] is not None:
+            write_segments(o["output"], result, force=o["force"])
+        if plan is not None:
+            w0, w1 = result.window_s
+            header = (f"Mission plan inferred by `uuvgen segment` from {trial}, window "
+                      f"{w0:g}..{w1:g} s.\nNo vehicle: run `uuvgen generate {o['plan'].name} "
+                      "--vehicle vehicle.yaml` to re-create the trial's manoeuvres.")
+            with atomic_path(o["plan"]) as tmp:
+                tmp.write_text(plan_to_yaml(plan, header=header))
+        if o["plot"] is not None:
+            from uuvgen.plot.segments import plot_segments
 
-        fmt = o["plot"].suffix.lstrip(".") or "png"
-        with atomic_path(o["plot"]) as tmp:
-            plot_segments(result, signals, tmp, title=str(trial), fmt=fmt)
+            fmt = o["plot"].suffix.lstrip(".") or "png"
+            with atomic_path(o["plot"]) as tmp:
+                plot_segments(result, signals, tmp, title=str(trial), fmt=fmt)
 
 
 def _print_summary(result: Any, output: Path | None, plan: Path | None, plot: Path | None,
