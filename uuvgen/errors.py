@@ -15,6 +15,8 @@ Exit codes (the complete table, with the CLI's own, is in docs/reliability.md):
 ==== ==================================================================================
 """
 
+from __future__ import annotations
+
 EXIT_OK = 0
 EXIT_INTERNAL = 1
 EXIT_USAGE = 2
@@ -22,8 +24,6 @@ EXIT_ARTEFACT = 3
 EXIT_FAIL_BELOW = 4
 EXIT_RESOURCE = 5
 EXIT_SIGNAL_BASE = 128
-
-from __future__ import annotations
 
 
 class UuvgenError(Exception):
