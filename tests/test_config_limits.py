@@ -19,7 +19,7 @@ import yaml
 from uuvgen.config import limits
 from uuvgen.config.loader import read_yaml
 from uuvgen.config.units import parse_quantity
-from uuvgen.errors import ConfigError
+from uuvgen.errors import ConfigError, ParameterError
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE2 = ROOT / "vehicles" / "table2.yaml"
@@ -259,8 +259,9 @@ def test_text_that_is_allowed(demo):
 def test_seed_override_range(demo, seed):
     from uuvgen.generate import load_inputs
 
-    with pytest.raises(ConfigError, match=r"seed: must be an integer in \[0, 2\*\*63\)"):
+    with pytest.raises(ParameterError, match=r"seed: must be an integer in \[0, 2\*\*63\)") as e:
         load_inputs(demo(), seed=seed)
+    assert e.value.parameters == ("seed",)
     assert load_inputs(demo(), seed=2**63 - 1).mission.seed == 2**63 - 1
 
 
@@ -392,7 +393,7 @@ def test_cli_reproducers_exit_2_with_one_line(demo, tmp_path):
     """The review's Y4, Y8, Y10 and Y12 as a user types them."""
     (tmp_path / "zeta.yaml").write_text(TABLE2.read_text().replace("zeta: 0.6926", "zeta: 6.9e299"))
     cases = [
-        (["--seed", "-1"], "seed: must be an integer in [0, 2**63)"),
+        (["--seed", "-1"], "--seed: must be an integer in [0, 2**63)"),
         (["--rate", "1e-4 Hz"], "at least two are needed"),
         (["--vehicle", tmp_path / "zeta.yaml"], "zeta.yaml: pitch.zeta: 6.9e+299 is outside"),
         (["--vehicle", "/dev/zero"], "/dev/zero: not a regular file"),

@@ -22,7 +22,7 @@ from uuvgen.config.loader import load, read_bounded, read_yaml, validate
 from uuvgen.config.mission import Mission
 from uuvgen.config.vehicle import Vehicle
 from uuvgen.data import Commands, ImuData, Nav, Trajectory
-from uuvgen.errors import ConfigError
+from uuvgen.errors import ConfigError, ParameterError
 from uuvgen.nav import earth
 
 if TYPE_CHECKING:
@@ -66,11 +66,11 @@ def load_inputs(mission_path: str | Path, vehicle: str | Path | None = None,
     updates: dict[str, float | int] = {}
     if rate_hz is not None:
         if not (math.isfinite(rate_hz) and rate_hz > 0):
-            raise ConfigError(f"rate: must be a finite rate > 0 Hz (got {rate_hz:g} Hz)")
+            raise ParameterError("rate_hz", f"must be a finite rate > 0 Hz (got {rate_hz:g} Hz)")
         updates["rate"] = float(rate_hz)
     if seed is not None:
         if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or not 0 <= seed < 2**63:
-            raise ConfigError(f"seed: must be an integer in [0, 2**63) (got {shown(seed)})")
+            raise ParameterError("seed", f"must be an integer in [0, 2**63) (got {shown(seed)})")
         updates["seed"] = int(seed)
     if updates:
         mission = mission.model_copy(update=updates)

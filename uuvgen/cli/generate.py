@@ -7,6 +7,7 @@ from pathlib import Path
 import typer
 
 from uuvgen.cli.common import cli_quantity, console, guarded, print_json, show_progress
+from uuvgen.cli.flags import parameters
 
 HELP = """Generate a mission's truth AVP and IMU data.
 
@@ -51,7 +52,9 @@ def register(app: typer.Typer) -> None:
             raise UsageError(f"--model: unknown model {model!r}; expected one of {', '.join(MODELS)}")
         out = output if output is not None else Path(mission.stem + ".h5")
         check_output_path(out, force)
-        inputs = load_inputs(mission, vehicle=vehicle, imu=imu, rate_hz=cli_quantity(rate, "Hz", "--rate"), seed=seed)
+        with parameters({"rate_hz": "--rate", "seed": "--seed"}):
+            inputs = load_inputs(mission, vehicle=vehicle, imu=imu,
+                                 rate_hz=cli_quantity(rate, "Hz", "--rate"), seed=seed)
         info = _run(inputs, out, model, cli_quantity(transition, "s", "--transition"), force)
         if as_json:
             print_json(info)
