@@ -5,7 +5,7 @@ Target (issue): under 10 s on this machine. Windows timed:
 
 * REMUS 100 trial G, 0..2000 s (../shared/data; skipped when absent): logged rudder and
   stern plane, speed settings from segmentation, every onset refined;
-* a `generate` trajectory of the known test vehicle (tests/_identify_synth.py), the first
+* a `generate` trajectory of the known test vehicle (tests/helpers/identify_synth.py), the first
   2000 s, with and without its commands.
 
 Each is timed from the trajectory in memory to the fitted identifier (segmentation
@@ -29,8 +29,8 @@ TARGET_S = 10.0
 
 
 def _windows():
-    from _identify_synth import generated, noisy
-    from conftest import DATA
+    from helpers import DATA
+    from helpers.identify_synth import generated, noisy
 
     out = []
     csv = DATA / "remus100_trialG_1hz.csv"

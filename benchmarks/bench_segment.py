@@ -17,7 +17,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from _segment_synth import PAPER, TABLE3, make_trial  # noqa: E402
+from helpers.segment_synth import PAPER, TABLE3, make_trial  # noqa: E402
 
 
 def mission_10000s():

@@ -1,44 +1,17 @@
-"""Shared fixtures: repository paths and small mission builders."""
+"""Shared fixtures. Constants and helpers live in the ``helpers`` package (``tests/helpers``)."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
-import yaml
-
-ROOT = Path(__file__).resolve().parents[1]
-MISSIONS = ROOT / "missions"
-VEHICLES = ROOT / "vehicles"
+from helpers import DATA, TABLE2, write_yaml
 
 
-def _find_data() -> Path:
-    """The shared trial logs: $UUVGEN_DATA, else ../shared/data beside the checkout, else
-    /work/shared/data (this workplace's copy, which a clone elsewhere still sees)."""
-    import os
-
-    for cand in (os.environ.get("UUVGEN_DATA"), ROOT.parent / "shared" / "data",
-                 "/work/shared/data"):
-        if cand and (Path(cand) / "remus100_trialG_1hz.csv").is_file():
-            return Path(cand)
-    return ROOT.parent / "shared" / "data"
-
-
-DATA = _find_data()
-
-TABLE2 = {
-    "schema_version": 1,
-    "name": "paper-table2",
-    "surge": {"zeta": 1.1098, "omega_n": "0.1017 rad/s"},
-    "yaw": {"gain": "1.2197 deg/s/rad", "zeta": 0.4231, "omega_n": "1.2350 rad/s"},
-    "roll": {"zeta": 0.6183, "omega_n": "0.0299 rad/s"},
-    "pitch": {"gain": "1.2839 deg/rad", "zeta": 0.6926, "omega_n": "0.0656 rad/s"},
-}
-
-
-def write_yaml(path: Path, data: dict) -> Path:
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
+@pytest.fixture(scope="session")
+def data_dir():
+    """The folder of the shared trial logs (see ``helpers.find_data``); skips when absent."""
+    if not (DATA / "remus100_trialG_1hz.csv").is_file():
+        pytest.skip(f"the shared trial logs are not present ({DATA}; set UUVGEN_DATA)")
+    return DATA
 
 
 @pytest.fixture

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import TABLE2
+from helpers import TABLE2
 from scipy.integrate import quad
 from scipy.linalg import expm
 

@@ -7,7 +7,7 @@ import subprocess
 import sys
 
 import pytest
-from conftest import MISSIONS, TABLE2, write_yaml
+from helpers import MISSIONS, TABLE2, write_yaml
 
 GOOD_SEGMENTS = [{"duration": "20 s", "speed": "2 m/s"}, {"duration": "10 s", "rudder": "10 deg"}]
 

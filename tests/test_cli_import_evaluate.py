@@ -16,7 +16,7 @@ import h5py
 import numpy as np
 import pytest
 import typer
-from conftest import DATA  # noqa: E402
+from helpers import DATA  # noqa: E402
 from typer.testing import CliRunner
 
 from uuvgen.io.artefact import read_trajectory, write_trajectory

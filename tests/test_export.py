@@ -20,7 +20,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import TABLE2, VEHICLES, write_yaml
+from helpers import TABLE2, VEHICLES, write_yaml
 
 from uuvgen.data import ImuData, Nav, Trajectory
 from uuvgen.io.export import FORMATS, export, read, window

@@ -7,7 +7,7 @@ import math
 import h5py
 import numpy as np
 import pytest
-from conftest import MISSIONS
+from helpers import MISSIONS
 
 from uuvgen.check import check, differences, strapdown
 from uuvgen.generate import generate, load_inputs

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 import typer
 import yaml
-from _identify_synth import KNOWN, MISSION, noisy
-from conftest import write_yaml
+from helpers import write_yaml
+from helpers.identify_synth import KNOWN, MISSION, noisy
 from typer.testing import CliRunner
 
 # a short trial: a speed change, a turn and its recovery, a dive and its return

@@ -11,7 +11,7 @@ from __future__ import annotations
 import copy
 
 import pytest
-from _identify_synth import generated, noisy, relative_errors
+from helpers.identify_synth import generated, noisy, relative_errors
 
 from uuvgen.identify import LaavIdentifier
 

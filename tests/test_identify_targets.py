@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from _identify_synth import KNOWN, generated
+from helpers.identify_synth import KNOWN, generated
 
 from uuvgen.config.loader import validate
 from uuvgen.config.units import parse_quantity

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import DATA
+from helpers import DATA
 
 from uuvgen.evaluate.metrics import TABLE4
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import DATA  # noqa: E402
+from helpers import DATA  # noqa: E402
 
 from uuvgen.errors import InputError, UsageError
 from uuvgen.io.artefact import read_trajectory, write_trajectory

@@ -7,7 +7,7 @@ import subprocess
 import sys
 
 import pytest
-from conftest import TABLE2, VEHICLES, write_yaml
+from helpers import TABLE2, VEHICLES, write_yaml
 
 
 def uuvgen(*args, cwd=None):

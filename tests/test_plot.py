@@ -9,7 +9,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import DATA, TABLE2, VEHICLES, write_yaml
+from helpers import DATA, TABLE2, VEHICLES, write_yaml
 
 pytest.importorskip("matplotlib")
 

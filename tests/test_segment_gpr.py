@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _segment_synth import (
+from helpers.segment_synth import (
     CRUISE,
     PAPER,
     QUICK,

@@ -9,7 +9,8 @@ import math
 
 import numpy as np
 import pytest
-from _segment_synth import (
+from helpers import DATA, MISSIONS
+from helpers.segment_synth import (
     CRUISE,
     PAPER,
     QUICK,
@@ -19,7 +20,6 @@ from _segment_synth import (
     plane_truth,
     precision_recall,
 )
-from conftest import DATA, MISSIONS
 
 from uuvgen.data import Commands, Nav, Trajectory
 from uuvgen.errors import InputError, UsageError

@@ -13,8 +13,8 @@ import sys
 import numpy as np
 import pytest
 import yaml
-from _segment_synth import TABLE3, make_trial
-from conftest import DATA, MISSIONS, VEHICLES
+from helpers import DATA, MISSIONS, VEHICLES
+from helpers.segment_synth import TABLE3, make_trial
 from test_segment_optics import _noisy, read_remus_csv
 
 from uuvgen.errors import InputError
@@ -269,7 +269,7 @@ def test_cli_plan_with_vehicle_is_lag_compensated_and_generates(tmp_path):
     import subprocess
     import sys
 
-    from conftest import DATA, VEHICLES
+    from helpers import DATA, VEHICLES
 
     def run(*args):
         return subprocess.run([sys.executable, "-m", "uuvgen", *map(str, args)],

@@ -17,7 +17,7 @@ from uuvgen.data import Commands, Nav, Trajectory
 
 # Table 2 of the paper: (zeta, omega_n)
 PAPER = {"speed": (1.1098, 0.1017), "yaw": (0.4231, 1.2350), "pitch": (0.6926, 0.0656)}
-# A quick vehicle, like the REMUS 100 logs in ../shared/data
+# A quick vehicle, like the REMUS 100 trial logs
 QUICK = {"speed": (1.2, 0.8), "yaw": (0.6, 1.5), "pitch": (0.7, 1.0)}
 
 A_WGS84 = 6378137.0
