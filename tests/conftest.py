@@ -38,3 +38,14 @@ def make_mission(tmp_path):
         return write_yaml(tmp_path / f"{name}.yaml", mission)
 
     return _make
+
+
+@pytest.fixture(scope="session")
+def fuzz_assets(tmp_path_factory):
+    """Valid inputs for the fuzz tests (helpers.fuzz.campaign.make_assets): the review's base
+    mission/vehicle/IMU and a run generated from them; with the shared logs, also a 300-row
+    trial (CSV and imported), its segments and an evaluation."""
+    from helpers.fuzz import campaign
+
+    has_data = (DATA / "remus100_trialG_1hz.csv").is_file()
+    return campaign.make_assets(tmp_path_factory.mktemp("fuzz-assets"), DATA if has_data else None)

@@ -393,7 +393,7 @@ def csv_mutation(rng: random.Random, text_: str) -> tuple[bytes, list[str], str,
         how = rng.choice(TIME_KINDS)
         if how == "gap":
             i = rng.randrange(1, len(r))
-            g = rng.choice([1e3, 86400.0, 1e6, 1e12, 1e300])
+            g = rng.choice([1e3, 1e6, 1e12, 1e300])  # a one-day gap is a long job, not a defect
             for x in r[i:]:
                 x[t] = repr(float(x[t]) + g)
             desc = f"time gap of {g:g} s after data row {i}"
