@@ -58,10 +58,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--work", type=Path, help="scratch folder (default: a temporary one)")
     ap.add_argument("--keep", action="store_true", help="keep each case's folder")
     ap.add_argument("--jsonl", type=Path, help="also write one JSON line per run here")
+    ap.add_argument("--timeout", type=float, default=20.0, help="wall-clock limit of one run, s")
     ap.add_argument("--by-kind", action="store_true", help="counts for every kind of case, not just yaml/csv/h5")
     ns = ap.parse_args(argv)
 
     h.preload()
+    h.DEFAULT_TIMEOUT = ns.timeout
     work = ns.work or Path(tempfile.mkdtemp(prefix="uuvgen-fuzz-"))
     work.mkdir(parents=True, exist_ok=True)
     data = find_data()

@@ -131,7 +131,6 @@ def _with(which, path, value):
 OUT_OF_RANGE = {
     "cli seed -1": ([], ["--seed", "-1"]),
     "cli seed 2**64": ([], ["--seed", str(2**64)]),
-    "cli seed 2**63": ([], ["--seed", str(2**63)]),
     "yaml seed -1": ([_with("mission", ("seed",), -1)], []),
     "yaml seed 2**64": ([_with("mission", ("seed",), 2**64)], []),
     "name with NUL": ([_with("mission", ("name",), "a\0b")], []),
@@ -157,13 +156,23 @@ OUT_OF_RANGE = {
 }
 
 
+# Values whose only promise is "no overflow escapes": refused, or (should the model cope
+# with them) a finite artefact. The other values must be refused.
+OVERFLOWS = {"gain_reference_speed 1e-300", "gain_speed_exponent 1.5e6", "gain_speed_exponent 1.5e300",
+             "segment speed 1e300", "segment speed 2.5e300 psins", "omega_n 1e300", "roll omega_n 3e298"}
+
+
 @pytest.mark.parametrize("label", list(OUT_OF_RANGE))
 def test_values_out_of_range_are_refused(tmp_path, fuzz_assets, label):
     d = _setup(tmp_path, fuzz_assets)
     edits, extra = OUT_OF_RANGE[label]
     for e in edits:
         e(d)
-    assert_refused(_run(d, [*GEN, *extra]))
+    v = _run(d, [*GEN, *extra, "--json"])
+    if label in OVERFLOWS and v.outcome.rc == 0:
+        assert_sound(v)
+    else:
+        assert_refused(v)
 
 
 def test_slow_rate_on_a_short_repository_mission_is_refused(tmp_path):

@@ -220,7 +220,14 @@ def iter_cases(seed: int, indices, assets: Assets, work: Path, keep: bool = Fals
         if d.exists():
             shutil.rmtree(d)
         d.mkdir(parents=True)
-        planned = plan_case(seed, i, assets, d)
+        try:
+            planned = plan_case(seed, i, assets, d)
+        except Exception as exc:  # a fuzzer bug: count it, and go on with the campaign
+            case = h.Case(f"{seed}:{i}", "harness", "could not build the case", [])
+            yield h.Verdict(case, h.Outcome([], None, None, False, 0.0, "", ""), ["harness_error"],
+                            [f"{type(exc).__name__}: {exc}"[:300]])
+            _rmtree(d)
+            continue
         v = h.execute(planned.case, d, scratch=work)
         yield v
         if v.outcome.rc == 0 and not v.failures:

@@ -54,8 +54,10 @@ CLASSES = (
     "bad_json",           # --json succeeded but stdout is not strict JSON (no NaN/Infinity)
     "noisy_success",      # exit 0 with warnings on stderr
     "long_error_line",    # an error line over MAX_LINE characters (an echoed 30 kB value)
+    "harness_error",      # the case could not be built (a bug of the fuzzer, not of uuvgen)
 )
 ACCEPTANCE = CLASSES[:7]
+DEFAULT_TIMEOUT = 20.0  # s, the review's limit; a clean case takes well under 2 s
 MAX_LINE = 1000
 
 _DEFAULT_FILTERS = [  # a fresh CPython 3.11's warnings.filters, without -W options
@@ -355,7 +357,7 @@ class Case:
     argv: list[str]
     outputs: list[str] = field(default_factory=list)  # paths (relative to cwd) it may write
     allowed: frozenset[int] = DOCUMENTED
-    timeout: float = 15.0
+    timeout: float = field(default_factory=lambda: DEFAULT_TIMEOUT)
     mem_bytes: int | None = 4 << 30
     stdin: str | None = None
 

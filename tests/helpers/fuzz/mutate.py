@@ -145,6 +145,8 @@ def structural(rng: random.Random, which: str) -> tuple[Any, list[str], list[str
                            "swap", "schema", "segments", "path", "bomb", "junk"])
         if not leaves:
             kind = "replace_doc"
+        if kind in ("schema", "segments", "path") and not isinstance(doc, dict):
+            continue
         if kind == "delete":
             path = rng.choice(leaves)
             parent = _get(doc, path[:-1])
@@ -154,7 +156,10 @@ def structural(rng: random.Random, which: str) -> tuple[Any, list[str], list[str
                 parent.pop(path[-1])
             descs.append(f"delete {path}")
         elif kind == "add":
-            containers = [()] + [p for p in leaves if isinstance(_get(doc, p), dict)]
+            containers = ([()] if isinstance(doc, dict) else []) + [
+                p for p in leaves if isinstance(_get(doc, p), dict)]
+            if not containers:
+                continue
             path = rng.choice(containers)
             key = rng.choice(ODD_KEYS)
             _get(doc, path)[key] = rng.choice(["1 m", 1, None, "x"])
@@ -194,7 +199,7 @@ def structural(rng: random.Random, which: str) -> tuple[Any, list[str], list[str
             doc["schema_version"] = v
             descs.append(f"schema_version = {v!r}")
         elif kind == "segments" and which == "mission":
-            n = rng.choice([0, 1, 2, 50, 500, 2000])
+            n = rng.choice([0, 1, 2, 50, 300, 1000])  # ~2 ms a segment: 20 000 is a long job
             doc["segments"] = [{"duration": "1 s", "rudder": f"{(i % 7) - 3} deg"} for i in range(n)]
             descs.append(f"{n} segments of 1 s")
         elif kind == "path" and which == "mission":
@@ -213,7 +218,7 @@ def structural(rng: random.Random, which: str) -> tuple[Any, list[str], list[str
             descs.append(f"set {path} = {b!r}")
         elif kind == "junk":
             path = rng.choice(leaves)
-            n = rng.choice([2_000, 10_000, 30_000])
+            n = rng.choice([2_000, 10_000, 30_000, 100_000])
             v = rng.choice(["x", "1", "m", "*", "("]) * n
             _set(doc, path, v)
             descs.append(f"set {path} = {v[0]!r} x {n}")
@@ -341,7 +346,7 @@ def csv_mutation(rng: random.Random, text_: str) -> tuple[bytes, list[str], str,
     col = {name: i for i, name in enumerate(header)}
     opts: list[str] = []
     kind = rng.choice(["header", "missing", "unit", "time_order", "time", "time", "time", "value",
-                       "rows", "delimiter", "encoding", "damage", "huge", "edge", "options"])
+                       "rows", "delimiter", "encoding", "damage", "huge", "edge", "options", "reduced"])
 
     def render(h=header, r=rows, sep=",", nl="\n"):
         return (nl.join([sep.join(h)] + [sep.join(x) for x in r]) + nl).encode()
@@ -481,6 +486,29 @@ def csv_mutation(rng: random.Random, text_: str) -> tuple[bytes, list[str], str,
         i = rng.randrange(len(r))
         r[i][col[name]] = v
         return render(r=r), opts, f"row {i + 2} {name} = {v}", False
+    if kind == "reduced":
+        how = rng.choice(["required", "still", "vn_only", "jitter"])
+        r = [list(x) for x in rows]
+        h = list(header)
+        if how == "required":
+            keep = [col[n] for n in ("t_s", "lat_deg", "lon_deg", "depth_m", "roll_deg", "pitch_deg",
+                                     "heading_deg")]
+            h = [header[i] for i in keep]
+            r = [[x[i] for i in keep] for x in r]
+        elif how == "still":
+            for x in r:
+                for n in ("lat_deg", "lon_deg", "north_m", "east_m", "depth_m"):
+                    x[col[n]] = rows[0][col[n]]
+                for n in ("u_mps", "v_mps", "w_mps", "vn_mps", "ve_mps", "vd_mps", "speed_mps"):
+                    x[col[n]] = "0"
+        elif how == "vn_only":
+            i = col["ve_mps"]
+            h = header[:i] + header[i + 1:]
+            r = [x[:i] + x[i + 1:] for x in r]
+        else:
+            for k, x in enumerate(r):
+                x[col["t_s"]] = repr(k + rng.uniform(-0.3, 0.3))
+        return render(h=h, r=r), opts, f"reduced: {how}", True
     opt = rng.choice([["--map", "heading=heading_deg"], ["--map", "heading=nope"], ["--map", "bogus"],
                       ["--map", "depth=lat_deg"], ["--range", "depth=0:5"], ["--range", "depth=5:0"],
                       ["--range", "lat=a:b"], ["--range", "heading=-1e308:1e308"], ["--stern-sign", "-1"],
@@ -548,14 +576,18 @@ def h5_mutation(rng: random.Random, src: Path, dst: Path) -> str:
         if kind == "shape":
             how = rng.choice(["half", "1d", "extra_col", "2d", "scalar", "empty", "long"])
             a = np.asarray(arr)
+            if a.dtype.kind == "O":  # variable-length strings: store them as bytes
+                a = a.astype("S")
             if a.ndim == 0:
                 how = "1d"
+            if a.size == 0:
+                how = "long"
             new = {
                 "half": lambda: a[: max(1, len(a) // 2)],
                 "1d": lambda: a.reshape(-1) if a.ndim > 1 else a.reshape(-1)[:1],
                 "extra_col": lambda: np.c_[a.reshape(len(a), -1), np.zeros(len(a))],
                 "2d": lambda: a.reshape(len(a), -1)[:, :1].repeat(2, axis=1) if a.ndim else a,
-                "scalar": lambda: np.float64(a.reshape(-1)[0]) if a.size else np.float64(0),
+                "scalar": lambda: a.reshape(-1)[0] if a.size else np.float64(0),
                 "empty": lambda: a[:0],
                 "long": lambda: np.concatenate([a, a]),
             }[how]()
