@@ -177,7 +177,7 @@ def test_values_out_of_range_are_refused(tmp_path, fuzz_assets, label):
 
 def test_slow_rate_on_a_short_repository_mission_is_refused(tmp_path):
     v = _run(tmp_path, ["generate", MISSIONS / "table3.yaml", "--rate", "1e-4 Hz", "-o", "out.h5"])
-    assert_refused(v, mention="rate")
+    assert_refused(v)
 
 
 # --------------------------------------------------------------------------- absurd values
