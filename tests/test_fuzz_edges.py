@@ -95,6 +95,17 @@ def test_deep_yaml_is_one_line_exit_2(tmp_path, fuzz_assets, which, style, depth
     assert_refused(_run(d, GEN, timeout=20), mention=m.FILES[which])
 
 
+@pytest.mark.parametrize("which", ["mission", "vehicle"])
+@pytest.mark.parametrize("tagged", ["!!float 5 m", "!!int x", "!!timestamp 2001-13-45", "!!binary ???",
+                                    "!!bool maybe", "!!python/name:os.system", "!!set [1]"])
+def test_explicit_yaml_tags_with_bad_values_are_one_line(tmp_path, fuzz_assets, which, tagged):
+    """Found by the campaign (seed 0, cases 380, 1029, 1841): PyYAML raises a plain
+    ValueError while constructing ``!!float 5 m``."""
+    d = _setup(tmp_path, fuzz_assets)
+    (d / m.FILES[which]).write_text(m.dump(m.BASES[which]) + f"extra: {tagged}\n")
+    assert_refused(_run(d, GEN), mention=m.FILES[which])
+
+
 # --------------------------------------------------------------------------- quantity bombs
 
 

@@ -306,7 +306,8 @@ def text(rng: random.Random, which: str) -> tuple[bytes, str]:
         return (base + "defaults: &d {x: 1}\nmerged:\n  <<: *d\n  y: 2\n").encode(), "merge key"
     if kind == "tag":
         t = rng.choice(["!!python/object/apply:os.system ['true']", "!!python/name:os.system",
-                        "!!binary aGVsbG8=", "!custom 5", "!!timestamp 2001-12-14", "!!float 5 m"])
+                        "!!binary aGVsbG8=", "!custom 5", "!!timestamp 2001-12-14", "!!float 5 m",
+                        "!!int x", "!!bool maybe", "!!timestamp 2001-13-45", "!!binary ???"])
         return (base + f"extra: {t}\n").encode(), f"tag {t}"
     if kind == "two_docs":
         return (base + "---\n" + base).encode(), "two documents"
