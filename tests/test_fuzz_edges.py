@@ -650,7 +650,7 @@ def click_path(tmp_path_factory):
     ["segment", "t.h5", "--confidence", "x"],
 ])
 def test_usage_errors_stay_one_line_with_a_standalone_click(tmp_path, click_path, args):
-    env = {**os.environ, "PYTHONPATH": str(click_path)}
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(click_path), os.environ.get("PYTHONPATH")]))}
     env.pop("UUVGEN_DEBUG", None)
     probe = subprocess.run([sys.executable, "-c", "import click, sys; print(click.__file__)"], env=env,
                            capture_output=True, text=True)
