@@ -406,9 +406,11 @@ def _long_generate(d: Path, extra=()) -> list[str]:
 
 
 def _wait_for_part(d: Path, child: h.Child, limit: float = 30.0) -> bool:
+    """Wait until the run has a new file in ``d`` (its temporary output, whatever its name)."""
     t0 = time.monotonic()
+    known = set(os.listdir(d))
     while time.monotonic() - t0 < limit:
-        if any(p.name.endswith(".part") or ".part" in p.name for p in d.iterdir()):
+        if set(os.listdir(d)) - known:
             return True
         if child.poll():
             return False
@@ -437,20 +439,20 @@ def test_signal_during_generate_leaves_no_part(tmp_path, fuzz_assets, signum, ex
     assert out.rc in ok_codes or out.signal == signum, _explain(v)
     assert h.TRACEBACK not in out.stderr, _explain(v)
     assert len(out.err_lines) <= 1, _explain(v)
-    assert not [p for p in os.listdir(d) if ".part" in p], _explain(v)
-    assert "leftover" not in v.failures and "damaged" not in v.failures, _explain(v)
+    assert "leftover" not in v.failures and "damaged" not in v.failures, _explain(v)  # no temp file
 
 
 def test_sigkill_part_is_swept_or_ignored_by_the_next_run(tmp_path, fuzz_assets):
     d = tmp_path
     shutil.copy2(fuzz_assets.root / "run.h5", d / "out.h5")
+    known = set(os.listdir(d))
     child = h.Child(_long_generate(d, ["--force"]), d, timeout=60)
     assert _wait_for_part(d, child)
     time.sleep(0.1)
     child.signal(signal.SIGKILL)
     out = child.wait()
     assert out.signal == signal.SIGKILL
-    stale = {p for p in os.listdir(d) if ".part" in p}
+    stale = set(os.listdir(d)) - known
     assert stale, "a SIGKILL mid-write leaves its temporary file (nothing can remove it then)"
     assert h.sha256(d / "out.h5") == h.sha256(fuzz_assets.root / "run.h5")  # the old output is intact
     # The next run to the same output succeeds; the stale file is removed or left alone,
@@ -459,7 +461,7 @@ def test_sigkill_part_is_swept_or_ignored_by_the_next_run(tmp_path, fuzz_assets)
              outputs=["out.h5", *stale])
     assert_sound(v)
     assert v.outcome.rc == 0, _explain(v)
-    parts = {p for p in os.listdir(d) if ".part" in p}
+    parts = set(os.listdir(d)) - known
     assert parts <= stale, f"new temporary files: {parts - stale}"
 
 
