@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import yaml
-from _identify_synth import KNOWN, generated
+from helpers.identify_synth import KNOWN, generated
 
 from uuvgen.config.loader import validate
 from uuvgen.config.units import parse_quantity
