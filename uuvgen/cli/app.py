@@ -60,8 +60,15 @@ def main() -> None:
     (docs/reliability.md): usage errors 2, whatever click is installed beside typer."""
     import sys
 
-    from uuvgen.cli.common import finish, install_signal_handlers, report
+    from uuvgen.cli.common import DEBUG, finish, install_signal_handlers, report
 
+    if not DEBUG:
+        # numpy's RuntimeWarnings (overflow on absurd input) and library deprecations are
+        # not messages for the user: every outcome is one line (results are checked for
+        # finiteness where it matters); UUVGEN_DEBUG=1 shows them.
+        import warnings
+
+        warnings.simplefilter("ignore")
     install_signal_handlers()
     try:
         _register()

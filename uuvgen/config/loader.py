@@ -55,8 +55,10 @@ def read_bounded(path: str | Path, what: str, error: type[UuvgenError] = ConfigE
                  limit: int = MAX_YAML_BYTES, pipes: bool = False) -> bytes:
     """The bytes of a regular file of at most ``limit`` bytes, or ``error`` naming the file.
 
-    Only regular files are read (and, with ``pipes``, a pipe or FIFO: reading one waits for
-    its writer, as ``cat`` does). A FIFO would otherwise block for ever, ``/dev/zero`` never
+    Only regular files are read (and, with ``pipes``, a pipe or FIFO such as a shell's
+    ``<(zcat log.csv.gz)``: it is opened without blocking and must deliver its first bytes
+    within ``PIPE_WAIT_S``, so a FIFO nobody writes to is refused, not waited on for ever).
+    A FIFO would otherwise block for ever, ``/dev/zero`` never
     ends, a directory or a ``/proc`` file is not an input. The file is checked with ``stat``
     before it is opened, opened without blocking, and checked again on the open descriptor
     (it may have been replaced in between); at most ``limit + 1`` bytes are read.
@@ -83,7 +85,7 @@ def read_bounded(path: str | Path, what: str, error: type[UuvgenError] = ConfigE
     if st.st_size > limit:
         raise error(f"{name}: {st.st_size / 2**20:.1f} MiB, larger than the "
                     f"{limit / 2**20:g} MiB accepted for {what}")
-    flags = os.O_RDONLY | getattr(os, "O_CLOEXEC", 0) | (0 if fifo else os.O_NONBLOCK)
+    flags = os.O_RDONLY | getattr(os, "O_CLOEXEC", 0) | os.O_NONBLOCK
     try:
         fd = os.open(p, flags)
     except OSError as exc:
@@ -92,6 +94,8 @@ def read_bounded(path: str | Path, what: str, error: type[UuvgenError] = ConfigE
         mode = os.fstat(fd).st_mode
         if not (stat.S_ISREG(mode) or (fifo and stat.S_ISFIFO(mode))):
             raise error(f"{name}: not a regular file ({_kind(mode)}), expected {what}")
+        if fifo:
+            _await_writer(fd, name, what, error)
         chunks = []
         size = 0
         while size <= limit:
@@ -107,6 +111,23 @@ def read_bounded(path: str | Path, what: str, error: type[UuvgenError] = ConfigE
     if size > limit:
         raise error(f"{name}: larger than the {limit / 2**20:g} MiB accepted for {what}")
     return b"".join(chunks)
+
+
+#: how long a FIFO given as an input may take to deliver its first bytes, s
+PIPE_WAIT_S = 5.0
+
+
+def _await_writer(fd: int, name: str, what: str, error: type[UuvgenError]) -> None:
+    """Wait up to ``PIPE_WAIT_S`` for the FIFO ``fd`` (opened non-blocking) to have data or
+    to be closed by its writer, then make it blocking; refuse a FIFO nobody writes to."""
+    import select
+
+    poll = select.poll()
+    poll.register(fd, select.POLLIN)
+    if not poll.poll(int(PIPE_WAIT_S * 1000)):
+        raise error(f"{name}: a FIFO that nothing was written to in {PIPE_WAIT_S:g} s, "
+                    f"expected {what}")
+    os.set_blocking(fd, True)
 
 
 def _kind(mode: int) -> str:
@@ -207,6 +228,9 @@ def read_yaml(path: str | Path) -> tuple[dict, str]:
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
         problem = getattr(exc, "problem", None) or "invalid YAML"
         raise ConfigError(f"{name}: {where}YAML syntax error: {problem}") from None
+    except (ValueError, TypeError, KeyError, OverflowError) as exc:  # a tag: !!float 5 m
+        raise ConfigError(f"{name}: a value does not read as its YAML tag says "
+                          f"({shown(str(exc))})") from None
     finally:
         loader.dispose()
     if not isinstance(data, dict):

@@ -25,6 +25,10 @@ MIN_SAMPLES = 10
 #: window is then mostly a time gap, or a time stamp is glitched)
 MAX_GRID_SAMPLES = 20_000_000
 MAX_GAP_FACTOR = 10.0
+#: the largest magnitude of a channel signal (SI: m/s, rad, rad/s) identification accepts:
+#: far beyond any vehicle, far below where the objectives' squares overflow; a log holding
+#: more has glitched values the import kept (counted) and a window or a range must remove
+MAX_SIGNAL_SI = 1e6
 
 
 def window_indices(t: np.ndarray, t_from: float | None, t_to: float | None,
@@ -87,6 +91,8 @@ def channel_signals(trajectory, i0: int, i1: int) -> tuple[dict[str, Signal], li
         phi_dot = theta_dot = None
         notes.append("the trial logs no body rates: the heading rate is the derivative of "
                      "the heading, roll and pitch rates are estimated from the angles")
+    _check_magnitudes(t, {"speed": u, "heading rate": psi_dot, "roll": phi,
+                          "roll rate": phi_dot, "pitch": theta, "pitch rate": theta_dot})
     sig = {
         "speed": Signal(t, u, None),
         "yaw": Signal(t, psi_dot, None),
@@ -94,6 +100,21 @@ def channel_signals(trajectory, i0: int, i1: int) -> tuple[dict[str, Signal], li
         "pitch": Signal(t, theta, theta_dot),
     }
     return sig, notes
+
+
+def _check_magnitudes(t: np.ndarray, signals: dict[str, np.ndarray | None]) -> None:
+    """Refuse a signal beyond ``MAX_SIGNAL_SI`` (or not finite once bridged)."""
+    for name, x in signals.items():
+        if x is None:
+            continue
+        with np.errstate(invalid="ignore", over="ignore"):
+            bad = ~(np.abs(x) <= MAX_SIGNAL_SI)
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise InputError(f"the trial's {name} is {float(x[k]):.3g} (SI) at t = "
+                             f"{float(t[k]):g} s, beyond the {MAX_SIGNAL_SI:g} accepted: a "
+                             "glitched value; identify on a window without it, or import "
+                             "with a range that drops it")
 
 
 @dataclass

@@ -37,6 +37,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from uuvgen.data import Trajectory
 from uuvgen.errors import InputError, UsageError
 from uuvgen.io.export.common import MARKER, imu_spec, provenance, write_marker
@@ -114,9 +116,26 @@ def window(traj: Trajectory, t_from: float | None = None, t_to: float | None = N
     :meth:`uuvgen.data.Trajectory.window`, with the window recorded in
     ``attrs["export_window_s"]``; ``traj`` itself when both are None."""
     part = traj.window(t_from, t_to)
+    _check_pose_finite(part)
     if part is not traj:
         part.attrs["export_window_s"] = [float(part.nav.t[0]), float(part.nav.t[-1])]
     return part
+
+
+def _check_pose_finite(traj: Trajectory) -> None:
+    """Every format writes a pose per sample: position and attitude must be finite in the
+    window (an imported log may carry NaN where it logged nothing)."""
+    nav = traj.nav
+    for name, arr in (("lat", nav.lat), ("lon", nav.lon), ("depth", nav.depth),
+                      ("att", nav.att)):
+        bad = ~np.isfinite(np.asarray(arr, float))
+        if bad.ndim > 1:
+            bad = bad.any(axis=1)
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise InputError(f"/nav/{name} is not finite at t = {float(nav.t[k]):g} s "
+                             f"({int(bad.sum())} of {len(bad)} samples in the window); "
+                             "export a window without them")
 
 
 def resolve_frame(spec: ExportFormat, frame: str | None) -> str:
