@@ -25,6 +25,8 @@ from helpers import DATA, MISSIONS, ROOT
 from helpers.fuzz import harness as h
 from helpers.fuzz import mutate as m
 
+from uuvgen.errors import EXIT_RESOURCE
+
 GEN = ["generate", "mission.yaml", "-o", "out.h5", "-q"]
 
 
@@ -624,7 +626,7 @@ def test_full_disk_is_one_line_and_leaves_nothing(small_disk, fuzz_assets, label
         shutil.copy2(fuzz_assets.root / "run.h5", mnt / "existing.h5")
     _fill(mnt, _free(needs))
     v = _run(d, argv, outputs=[], timeout=60)
-    assert_refused(v, codes=frozenset({2, 3}))
+    assert_refused(v, codes=frozenset({EXIT_RESOURCE}))  # the system ran out: exit 5
 
 
 # --------------------------------------------------------------------------- a standalone click
@@ -754,4 +756,4 @@ def test_full_disk_in_a_real_process(small_disk, fuzz_assets, label):
     out = h.Outcome(argv, r.returncode if r.returncode >= 0 else None, -r.returncode if r.returncode < 0 else None,
                     False, 0.0, r.stdout, r.stderr)
     v = h.judge(h.Case("disk", "disk", label, argv, outputs=[]), out, d, before)
-    assert_refused(v, codes=frozenset({2, 3}))
+    assert_refused(v, codes=frozenset({EXIT_RESOURCE}))

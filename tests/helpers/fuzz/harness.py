@@ -33,11 +33,15 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-# The documented exit codes (README, "Exit codes"): 0 success, 2 usage/configuration/input,
-# 3 unreadable or foreign HDF5, 4 evaluate --fail-below, 130 interrupted. SIGTERM and SIGHUP
-# may also end as 128 + signum. Exit 1 is a defect (an unmapped error).
-CLEAN_FAILURE = frozenset({2, 3})
-DOCUMENTED = frozenset({0, 2, 3, 130})
+# The documented exit codes (docs/reliability.md; uuvgen.errors): 0 success, 2 usage/
+# configuration/input, 3 an unreadable or invalid HDF5 artefact, 5 the system refused or ran
+# out (disk full, read-only, memory), 129/130/143 SIGHUP/SIGINT/SIGTERM (128 + signum). 4 is
+# `evaluate --fail-below` only, which no case asks for. Exit 1 (an internal error) is a
+# defect, and so is any other code (139, a segfault).
+from uuvgen.errors import EXIT_ARTEFACT, EXIT_OK, EXIT_RESOURCE, EXIT_SIGNAL_BASE, EXIT_USAGE
+
+CLEAN_FAILURE = frozenset({EXIT_USAGE, EXIT_ARTEFACT, EXIT_RESOURCE})
+DOCUMENTED = CLEAN_FAILURE | {EXIT_OK} | {EXIT_SIGNAL_BASE + s for s in (1, 2, 15)}
 
 TRACEBACK = "Traceback (most recent call last)"
 HARNESS_ERROR = 121  # a child that could not even start the case
