@@ -215,7 +215,10 @@ def read_yaml(path: str | Path) -> tuple[dict, str]:
     except UnicodeDecodeError as exc:
         raise ConfigError(f"{name}: not a UTF-8 text file (byte {exc.start})") from None
     text = text.replace("\r\n", "\n").replace("\r", "\n")  # as text-mode reading did
-    loader = _loader_class()(text)
+    try:
+        loader = _loader_class()(text)   # the reader refuses control characters here
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{name}: not YAML text ({shown(str(exc))})") from None
     try:
         data = loader.get_single_data()
     except _Limit as exc:
