@@ -295,14 +295,10 @@ def test_full_disk_is_one_line_exit_5_and_no_leftovers(full_disk, tmp_path):
 
 
 @pytest.mark.parametrize("full_disk", ["64k"], indirect=True)
-def test_segment_outputs_are_all_or_none_on_a_full_disk(full_disk, tmp_path):
+def test_segment_outputs_are_all_or_none_on_a_full_disk(full_disk, tmp_path, data_dir):
     """`segment -o seg.h5 --plan plan.yaml --plot <full disk>`: the plot fails, so neither the
     segments artefact nor the plan (which fit elsewhere) is left behind."""
-    csv = Path(os.environ.get("UUVGEN_DATA", "/work/shared/data")) / "remus100_trialG_1hz.csv"
-    if not csv.is_file():
-        csv = ROOT.parent / "shared" / "data" / "remus100_trialG_1hz.csv"
-    if not csv.is_file():
-        pytest.skip("the shared trial logs are not available here")
+    csv = data_dir / "remus100_trialG_1hz.csv"
     trial = tmp_path / "trial.h5"
     r = subprocess.run([sys.executable, "-m", "uuvgen", "import", str(csv), "--stern-sign", "-1",
                         "-o", str(trial), "-q"], capture_output=True, text=True, timeout=300)
