@@ -1,6 +1,6 @@
 """The ``check`` stage: re-integrate a trajectory's IMU increments and compare to its truth.
 
-This is the consistency property of DESIGN.md made executable: fed the error-free
+This is the consistency property (manual: validation/index.md) made executable: fed the error-free
 increments from the true initial state, a standard strapdown INS must reproduce the truth
 to within its own truncation error; fed the measured increments, it drifts as the IMU
 error specification predicts.

@@ -80,7 +80,7 @@ def load_inputs(mission_path: str | Path, vehicle: str | Path | None = None,
         vpath = _resolve(mpath, mission.vehicle)
     else:
         raise ConfigError(f"{mpath}: vehicle: required key is missing "
-                          "(name a vehicle file in the mission or pass --vehicle)")
+                          "(name a vehicle file in the mission, or give one)")
     if vehicle is None:
         _readable(mpath, "vehicle", vpath)
     veh, vtext = load(Vehicle, vpath)
@@ -147,9 +147,9 @@ def build_motion(inputs: Inputs, model: str = "laav", transition_s: float | None
 
         ts = DEFAULT_TRANSITION_S if transition_s is None else transition_s
         if not ts > 0:
-            raise ConfigError(f"--transition: must be > 0 s (got {ts:g})")
+            raise ParameterError("transition_s", f"must be > 0 s (got {ts:g})")
         return PsinsMotion(table, inputs.mission.start, ts), table
-    raise ConfigError(f"--model: unknown model {model!r}; expected one of {', '.join(MODELS)}")
+    raise ParameterError("model", f"unknown model {model!r}; expected one of {', '.join(MODELS)}")
 
 
 BYTES_PER_SAMPLE = 400  # peak memory per IMU sample, measured (1.3 GB for 3.6 M samples)

@@ -44,22 +44,23 @@ def register(app: typer.Typer) -> None:
         as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON on stdout."),
         quiet: bool = typer.Option(False, "-q", "--quiet", help="Print nothing on success."),
     ) -> None:
-        from uuvgen.errors import UsageError
-        from uuvgen.generate import MODELS, load_inputs
+        from uuvgen.generate import load_inputs
         from uuvgen.io.artefact import check_output_path
 
-        if model not in MODELS:
-            raise UsageError(f"--model: unknown model {model!r}; expected one of {', '.join(MODELS)}")
         out = output if output is not None else Path(mission.stem + ".h5")
         check_output_path(out, force)
-        with parameters({"rate_hz": "--rate", "seed": "--seed"}):
+        with parameters(FLAGS):
             inputs = load_inputs(mission, vehicle=vehicle, imu=imu,
                                  rate_hz=cli_quantity(rate, "Hz", "--rate"), seed=seed)
-        info = _run(inputs, out, model, cli_quantity(transition, "s", "--transition"), force)
+            info = _run(inputs, out, model, cli_quantity(transition, "s", "--transition"), force)
         if as_json:
             print_json(info)
         elif not quiet:
             _print_summary(info)
+
+
+#: load_inputs / generate parameter -> the flag that sets it (library errors name parameters)
+FLAGS = {"rate_hz": "--rate", "seed": "--seed", "model": "--model", "transition_s": "--transition"}
 
 
 def _run(inputs, out, model, transition, force) -> dict:

@@ -5,7 +5,7 @@ A quantity is a string with explicit units: ``"2.5 m/s"``, ``"0.001 deg/h"``,
 string and return the SI value (angles in radians). A bare number is rejected: a value
 whose unit is not written can be misread by a factor of 57 or 3600.
 
-Two readings differ from pint's defaults, both stated in DESIGN.md:
+Two readings differ from pint's defaults, both stated in the manual (guide/inputs.md):
 ``ug``/``µg`` and ``mg`` mean micro/milli *standard gravity* (9.80665 m/s^2), as in every
 IMU data sheet, not micro/milligrams; ``sqrt(x)`` is accepted for ``x**0.5``.
 """

@@ -1,7 +1,8 @@
-"""The vehicle file: the 13 LAAV parameters (paper Table 2) and two optional terms beyond it.
+"""The vehicle file: the 13 LAAV parameters (paper Table 2) and the optional terms beyond it
+(roll trim, speed-scaled gains, fin saturation limits; `uuvgen.model.params` lists them all).
 
-Gains are per radian of command, in the response's units (DESIGN.md, "Reading the paper's
-ambiguities"): ``yaw.gain = "1.2197 deg/s/rad"`` means 1.2197 deg/s of steady yaw rate per
+Gains are per radian of command, in the response's units (manual: model/paper.md,
+"gain units"): ``yaw.gain = "1.2197 deg/s/rad"`` means 1.2197 deg/s of steady yaw rate per
 radian of rudder (0.02129 1/s in SI); ``pitch.gain = "1.2839 deg/rad"`` is 1.2839 deg of
 steady pitch per radian of stern plane (0.02241).
 """

@@ -272,7 +272,7 @@ def _write_group(f, name: str, obj, spec) -> None:
 
 
 def write_trajectory(path: str | os.PathLike, traj: Trajectory, force: bool = False) -> Path:
-    """Write ``traj`` as a ``trajectory`` artefact (DESIGN.md layout), atomically."""
+    """Write ``traj`` as a ``trajectory`` artefact (the layout of the manual's artefacts.md), atomically."""
     with create_artefact(path, "trajectory", traj.attrs, force=force) as f:
         _write_group(f, "nav", traj.nav, NAV_DATASETS)
         if traj.imu is not None:

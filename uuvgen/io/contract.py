@@ -1,5 +1,5 @@
 """The artefact contract, checked on read: root attributes, groups, and every dataset's
-dtype, shape and length (DESIGN.md, "Artefacts"; the dataset tables of ``uuvgen.data``;
+dtype, shape and length (manual: artefacts.md; the dataset tables of ``uuvgen.data``;
 the layouts in ``uuvgen.io.segments``, ``identification`` and ``evaluation``).
 
 :func:`problems` lists every way an open HDF5 file breaks the contract of its ``kind``,

@@ -11,7 +11,7 @@
 Targets use the segment's steady values (speed setting u, steady yaw rate r), so each
 channel is a closed-form piecewise second-order response (``channel.PiecewiseChannel``) and
 the whole motion is known exactly at any time. Heading is psi0 + int r dt (r taken as
-heading rate, DESIGN.md), also in closed form.
+heading rate; manual: model/index.md), also in closed form.
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@
 with g^n = [0, 0, g]. Evaluated at any instants; the increments over an interval are the
 quadrature of these smooth functions in ``nav.synthesis`` (Gauss-Lobatto on interior nodes,
 or the four-point rule on the samples), which is the exact inverse of a strapdown INS's
-integration (DESIGN.md, "Consistency"). C_n^b = (C_b^n)^T is applied component by
+integration (manual: validation/index.md). C_n^b = (C_b^n)^T is applied component by
 component (``kin.c``, ``rotation.dcm_nb_parts``).
 """
 
@@ -22,7 +22,7 @@ from uuvgen.nav.kinematics import BodyKinematics
 def earth_terms(lat: np.ndarray, height_m: np.ndarray, gravity_model: str,
                 gravity_constant: float) -> tuple[np.ndarray, ...]:
     """(cos L, sin L, tan L, R_M + h, R_N + h, g) at positions; slowly varying, so they may
-    be interpolated between samples (DESIGN.md)."""
+    be interpolated between samples (manual: model/index.md)."""
     r_m, r_n = earth.radii(lat)
     return (np.cos(lat), np.sin(lat), np.tan(lat), r_m + height_m, r_n + height_m,
             earth.gravity_down(lat, height_m, gravity_model, gravity_constant))

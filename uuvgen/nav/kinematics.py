@@ -1,4 +1,4 @@
-"""Kinematics: the four channels -> attitude, body rates and NED velocity (DESIGN.md).
+"""Kinematics: the four channels -> attitude, body rates and NED velocity (manual: model/index.md).
 
 In calm water with negligible angle of attack and sideslip (the paper's assumptions) the
 vehicle moves along its body x axis, V^b = [u, 0, 0], so

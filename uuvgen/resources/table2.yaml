@@ -1,5 +1,5 @@
 # The paper's identified vehicle: Lin et al., JMSE 2026, 14, 219, Table 2.
-# Gains are per radian of command (DESIGN.md "Reading the paper's ambiguities"): Table 2
+# Gains are per radian of command (the manual, model/paper.md "Gain units"): Table 2
 # prints 1.2197 and 1.2839 with no unit; read in SI they give 12 deg/s of yaw rate for a
 # 10 deg rudder and 5 deg of roll, far from the sub-degree roll of Table 4's thresholds.
 schema_version: 1
