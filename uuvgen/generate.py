@@ -392,7 +392,7 @@ def summary(traj: Trajectory, path: str | None = None) -> dict:
     """The short run summary that ``uuvgen generate`` prints (SI values, degrees for angles)."""
     nav = traj.nav
     # Path length: the trapezoid of the speed |V^n| = u over the samples (uniform steps).
-    speed = nav.vel_b[:, 0] if nav.vel_b is not None else np.linalg.norm(nav.vel_n, axis=1)
+    speed, _ = nav.speed()
     dt = float(nav.t[1] - nav.t[0]) if len(nav.t) > 1 else 0.0
     distance = float(dt * (speed.sum() - 0.5 * (speed[0] + speed[-1])))
     return _summary_dict(traj.attrs, nav.t, nav.lat, nav.lon, nav.depth, distance,
