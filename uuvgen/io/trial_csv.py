@@ -298,6 +298,9 @@ def _range_text(q: Quantity, lo: float, hi: float) -> str:
 # ---------------------------------------------------------------------------- the reader
 
 
+Column = tuple[int, float, str]  # a quantity's column: (index, factor to SI, name in the header)
+
+
 def read_trial_csv(
     path: str | Path,
     *,
@@ -318,19 +321,41 @@ def read_trial_csv(
     when bare), replacing the default range.
     ``max_gap``: the largest accepted interval between two time stamps, s (default: 1000
     median intervals, at least 600 s); a larger gap is an ``InputError`` naming the row.
+
+    The phases below run in this order, and the first to fail names the problem: options,
+    ranges, columns, required columns, field counts, numbers, valid values, increasing time
+    and gaps, then the optional columns (filled, glitches counted) and the assembly.
     """
-    p = Path(path)
     src = str(path)
     if stern_sign not in (1, -1):
         raise UsageError(f"--stern-sign must be 1 or -1 (got {stern_sign})")
     if max_gap is not None and not (math.isfinite(max_gap) and max_gap > 0):
         raise UsageError(f"max_gap must be a finite time > 0 s (got {max_gap:g} s)")
-    raw, header, rows, lines = _read_rows(p)
+    raw, header, rows, lines = _read_rows(Path(path))
     rep = ImportReport(source=src, sha256=hashlib.sha256(raw).hexdigest(), stern_sign=stern_sign)
     rep.rows_read = len(rows)
     if not rows:
         raise InputError(f"{src}: no data rows after the header")
+    lo_hi = _ranges(ranges)
+    used = _match_columns(src, header, column_map, rep)
+    _check_required(src, used, depth, rep)
+    rows, lines = _drop_ragged(src, header, rows, lines, drop_invalid, rep)
+    cols = list(zip(*rows, strict=True))
+    values, text_bad = _convert(cols, used)
+    values, line_no = _drop_invalid_values(src, cols, used, values, text_bad, np.asarray(lines),
+                                           lo_hi, drop_invalid, rep)
+    values, line_no = _increasing_time(src, used["t"][2], values, line_no, drop_invalid, rep)
+    t = values["t"]
+    rep.dropped = {k: v for k, v in rep.dropped.items() if v}
+    rep.rows_kept = len(t)
+    _check_gaps(src, used["t"][2], t, line_no, max_gap)
+    _fill_optional(values, t, used, lo_hi, rep)
+    traj = _build(values, t, depth, stern_sign, rep, used)
+    return traj, rep
 
+
+def _ranges(ranges: dict[str, tuple[float, float]] | None) -> dict[str, tuple[float, float]]:
+    """Quantity -> valid (lo, hi) in SI: the table's, with ``ranges`` replacing some."""
     lo_hi = {k: (q.lo, q.hi) for k, q in QUANTITIES.items()}
     for name, (lo, hi) in (ranges or {}).items():
         q, sfx = parse_target(name, "--range")
@@ -338,10 +363,14 @@ def read_trial_csv(
         if not lo < hi:
             raise UsageError(f"--range {name}: lower bound must be below the upper ({lo} >= {hi})")
         lo_hi[q.key] = (lo * f, hi * f)
+    return lo_hi
 
-    # --- match columns: quantity -> (index, factor, column name)
+
+def _match_columns(src: str, header: list[str], column_map: dict[str, str] | None,
+                   rep: ImportReport) -> dict[str, Column]:
+    """Quantity -> its column, by name and then by ``column_map``; the other columns are
+    listed in ``rep.ignored``. Two columns giving one quantity is an ``InputError``."""
     lower = [h.lower() for h in header]
-    used: dict[str, tuple[int, float, str]] = {}
     by_name: dict[str, list[tuple[int, str]]] = {}
     for i, h in enumerate(header):
         m = match_name(h)
@@ -363,6 +392,7 @@ def read_trial_csv(
             if j != i:
                 rep.ignored[header[j]] = f"superseded by --map {target}={column}"
         by_name[q.key] = [(i, sfx)]
+    used: dict[str, Column] = {}
     for key, found in by_name.items():
         if len(found) > 1:
             names = " and ".join(header[i] for i, _ in found)
@@ -374,7 +404,13 @@ def read_trial_csv(
     for i, h in enumerate(header):
         if i not in mapped_cols and h not in rep.ignored:
             rep.ignored[h] = "not a uuvgen quantity"
+    return used
 
+
+def _check_required(src: str, used: dict[str, Column], depth: float | None,
+                    rep: ImportReport) -> None:
+    """Every required quantity has a column (depth: or an assumed ``depth``, not both);
+    records the columns used in ``rep.columns``."""
     if "depth" in used and depth is not None:
         raise UsageError(f"--depth: {src} has a depth column ({used['depth'][2]}); "
                          "--depth is for logs without one")
@@ -387,60 +423,59 @@ def read_trial_csv(
         raise InputError(f"{src}: missing required column {q.canonical}{hint}")
     rep.columns = {k: v[2] for k, v in used.items()}
 
-    # --- rows with the wrong number of fields
+
+def _drop_ragged(src: str, header: list[str], rows: list[list[str]], lines: list[int],
+                 drop_invalid: bool, rep: ImportReport) -> tuple[list[list[str]], list[int]]:
+    """The rows with as many fields as the header (another row is an ``InputError``, or
+    dropped and counted with ``drop_invalid``), and their line numbers."""
     n_fields = len(header)
     lens = np.fromiter((len(r) for r in rows), dtype=np.int64, count=len(rows))
     bad_len = lens != n_fields
-    if bad_len.any():
-        k = int(np.argmax(bad_len))
-        if not drop_invalid:
-            raise InputError(f"{src}: row {lines[k]}: {lens[k]} fields, the header has {n_fields}")
-        rep.dropped["wrong number of fields"] = int(bad_len.sum())
-        rows = [r for r, b in zip(rows, bad_len, strict=True) if not b]
-        lines = [ln for ln, b in zip(lines, bad_len, strict=True) if not b]
-        if not rows:
-            raise InputError(f"{src}: no row has the header's {n_fields} fields")
-    line_no = np.asarray(lines)
-    cols = list(zip(*rows, strict=True))
+    if not bad_len.any():
+        return rows, lines
+    k = int(np.argmax(bad_len))
+    if not drop_invalid:
+        raise InputError(f"{src}: row {lines[k]}: {lens[k]} fields, the header has {n_fields}")
+    rep.dropped["wrong number of fields"] = int(bad_len.sum())
+    rows = [r for r, b in zip(rows, bad_len, strict=True) if not b]
+    lines = [ln for ln, b in zip(lines, bad_len, strict=True) if not b]
+    if not rows:
+        raise InputError(f"{src}: no row has the header's {n_fields} fields")
+    return rows, lines
 
-    # --- convert used columns to SI floats
+
+def _convert(cols: list[tuple[str, ...]], used: dict[str, Column]
+             ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Quantity -> its column as SI floats (empty and text -> NaN), and -> the mask of text."""
     values: dict[str, np.ndarray] = {}
     text_bad: dict[str, np.ndarray] = {}
     for key, (i, factor, _name) in used.items():
         v, bad = _to_float(cols[i])
         values[key] = v * factor if factor != 1.0 else v
         text_bad[key] = bad
+    return values, text_bad
 
-    # --- required columns: invalid values
-    n = len(rows)
-    invalid = np.zeros(n, dtype=bool)
+
+def _drop_invalid_values(src: str, cols: list[tuple[str, ...]], used: dict[str, Column],
+                         values: dict[str, np.ndarray], text_bad: dict[str, np.ndarray],
+                         line_no: np.ndarray, lo_hi: dict[str, tuple[float, float]],
+                         drop_invalid: bool, rep: ImportReport) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """The rows whose required values are numbers in range, and their line numbers.
+
+    An invalid value, or text in an optional column, is an ``InputError`` naming the first
+    such row; with ``drop_invalid`` the row is dropped and counted by reason (text in an
+    optional column is left as NaN, to be filled)."""
+    invalid = np.zeros(len(line_no), dtype=bool)
     problems: list[tuple[int, str]] = []       # (first bad row index, message)
     for key in REQUIRED:
         if key not in used:
             continue
-        q, col = QUANTITIES[key], used[key][2]
-        v, bad = values[key], text_bad[key]
-        lo, hi = lo_hi[key]
-        with np.errstate(invalid="ignore"):
-            missing = ~bad & ~np.isfinite(v)
-            out = np.isfinite(v) & ((v < lo) | (v > hi))
-        for mask, why in ((bad, "not a number"), (missing, "missing value"),
-                          (out, f"outside {_range_text(q, lo, hi)}")):
-            if mask.any():
-                k = int(np.argmax(mask))
-                if why == "not a number":
-                    msg = f"expected a number, got {cols[used[key][0]][k].strip()!r}"
-                elif why == "missing value":
-                    got = cols[used[key][0]][k].strip()
-                    msg = f"missing value ({got!r})" if got else "missing value (empty)"
-                else:
-                    shown = v[k] / used[key][1]
-                    msg = f"{_fmt(shown)} is {why}"
-                problems.append((k, f"column {col}: {msg}"))
-                rep.dropped[f"{col}: {why}"] = int(mask.sum())
-                invalid |= mask
-    # optional columns: text is an error unless dropping
-    for key, bad in text_bad.items():
+        for k, msg, why, mask in _required_problems(key, cols, used[key], values[key],
+                                                    text_bad[key], lo_hi[key]):
+            problems.append((k, msg))
+            rep.dropped[f"{used[key][2]}: {why}"] = int(mask.sum())
+            invalid |= mask
+    for key, bad in text_bad.items():           # optional columns: text is an error unless dropping
         if QUANTITIES[key].required or not bad.any():
             continue
         k = int(np.argmax(bad))
@@ -457,30 +492,63 @@ def read_trial_csv(
         line_no = line_no[keep]
     if len(line_no) < 2:
         raise InputError(f"{src}: fewer than 2 valid rows remain")
+    return values, line_no
 
-    # --- time must increase
+
+def _required_problems(key: str, cols: list[tuple[str, ...]], column: Column, v: np.ndarray,
+                       bad: np.ndarray, lo_hi: tuple[float, float]
+                       ) -> list[tuple[int, str, str, np.ndarray]]:
+    """The problems of a required column, as (first bad row index, message, reason, mask):
+    text, a missing value (empty, NaN, inf), a value outside its range."""
+    q, (i, factor, col) = QUANTITIES[key], column
+    lo, hi = lo_hi
+    with np.errstate(invalid="ignore"):
+        missing = ~bad & ~np.isfinite(v)
+        out = np.isfinite(v) & ((v < lo) | (v > hi))
+    found = []
+    for mask, why in ((bad, "not a number"), (missing, "missing value"),
+                      (out, f"outside {_range_text(q, lo, hi)}")):
+        if mask.any():
+            k = int(np.argmax(mask))
+            if why == "not a number":
+                msg = f"expected a number, got {cols[i][k].strip()!r}"
+            elif why == "missing value":
+                got = cols[i][k].strip()
+                msg = f"missing value ({got!r})" if got else "missing value (empty)"
+            else:
+                msg = f"{_fmt(v[k] / factor)} is {why}"
+            found.append((k, f"column {col}: {msg}", why, mask))
+    return found
+
+
+def _increasing_time(src: str, col: str, values: dict[str, np.ndarray], line_no: np.ndarray,
+                     drop_invalid: bool, rep: ImportReport) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """The rows whose time exceeds every earlier one, and their line numbers. A time that
+    repeats or goes backwards is an ``InputError``, or dropped and counted with ``drop_invalid``."""
     t = values["t"]
     dt = np.diff(t)
-    if (dt <= 0).any():
-        col = used["t"][2]
-        if not drop_invalid:
-            k = int(np.argmax(dt <= 0)) + 1
-            how = "repeats" if dt[k - 1] == 0 else "goes backwards"
-            raise InputError(f"{src}: row {line_no[k]}, column {col}: time {how} "
-                             f"({_fmt(t[k])} s after {_fmt(t[k - 1])} s at row {line_no[k - 1]})")
-        prior_max = np.maximum.accumulate(np.concatenate([[-np.inf], t[:-1]]))
-        keep = t > prior_max
-        rep.dropped[f"{col}: time does not increase"] = int((~keep).sum())
-        values = {k: v[keep] for k, v in values.items()}
-        line_no = line_no[keep]
-        t = values["t"]
-        if len(t) < 2:
-            raise InputError(f"{src}: fewer than 2 valid rows remain")
-    rep.dropped = {k: v for k, v in rep.dropped.items() if v}
-    rep.rows_kept = len(t)
-    _check_gaps(src, used["t"][2], t, line_no, max_gap)
+    if not (dt <= 0).any():
+        return values, line_no
+    if not drop_invalid:
+        k = int(np.argmax(dt <= 0)) + 1
+        how = "repeats" if dt[k - 1] == 0 else "goes backwards"
+        raise InputError(f"{src}: row {line_no[k]}, column {col}: time {how} "
+                         f"({_fmt(t[k])} s after {_fmt(t[k - 1])} s at row {line_no[k - 1]})")
+    prior_max = np.maximum.accumulate(np.concatenate([[-np.inf], t[:-1]]))
+    keep = t > prior_max
+    rep.dropped[f"{col}: time does not increase"] = int((~keep).sum())
+    values = {k: v[keep] for k, v in values.items()}
+    line_no = line_no[keep]
+    if len(values["t"]) < 2:
+        raise InputError(f"{src}: fewer than 2 valid rows remain")
+    return values, line_no
 
-    # --- optional columns: fill empties, count glitches, drop all-empty ones
+
+def _fill_optional(values: dict[str, np.ndarray], t: np.ndarray, used: dict[str, Column],
+                   lo_hi: dict[str, tuple[float, float]], rep: ImportReport) -> None:
+    """Optional columns, in place: empty values filled by linear interpolation in time
+    (counted in ``rep.filled``), values out of range counted as glitches (kept), and a
+    column without any value dropped (listed in ``rep.ignored``)."""
     for key in list(values):
         q = QUANTITIES[key]
         if q.required:
@@ -502,9 +570,6 @@ def read_trial_csv(
         if n_out:
             rep.glitches[col] = n_out
     rep.filled = {k: v for k, v in rep.filled.items() if v}
-
-    traj = _build(values, t, depth, stern_sign, rep, used)
-    return traj, rep
 
 
 def _check_gaps(src: str, col: str, t: np.ndarray, line_no: np.ndarray,
