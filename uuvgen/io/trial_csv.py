@@ -544,6 +544,31 @@ def _increasing_time(src: str, col: str, values: dict[str, np.ndarray], line_no:
     return values, line_no
 
 
+def _check_gaps(src: str, col: str, t: np.ndarray, line_no: np.ndarray,
+                max_gap: float | None) -> None:
+    """Refuse a gap in the (increasing) time axis above ``max_gap`` or the default limit."""
+    dt = np.diff(t)
+    if not len(dt):
+        return
+    med = float(np.median(dt))
+    limit = max_gap if max_gap is not None else max(GAP_FLOOR_S, GAP_MEDIANS * med)
+    over = dt > limit
+    if not np.isfinite(dt).all():  # t spans more than a float can hold
+        over |= ~np.isfinite(dt)
+    if not over.any():
+        return
+    k = int(np.argmax(over))
+    why = ("max_gap" if max_gap is not None else
+           f"{GAP_MEDIANS:g} x the median interval {_fmt(med)} s, at least {GAP_FLOOR_S:g} s: "
+           "later stages resample on that interval")
+    more = int(over.sum()) - 1
+    raise InputError(
+        f"{src}: row {line_no[k + 1]}, column {col}: time jumps {_fmt(dt[k])} s after "
+        f"{_fmt(t[k])} s at row {line_no[k]}, more than the {_fmt(limit)} s accepted ({why})"
+        + (f" [+{more} more]" if more > 0 else "")
+        + "; a glitched time stamp? (max_gap, --max-gap, accepts larger gaps)")
+
+
 def _fill_optional(values: dict[str, np.ndarray], t: np.ndarray, used: dict[str, Column],
                    lo_hi: dict[str, tuple[float, float]], rep: ImportReport) -> None:
     """Optional columns, in place: empty values filled by linear interpolation in time
@@ -572,31 +597,6 @@ def _fill_optional(values: dict[str, np.ndarray], t: np.ndarray, used: dict[str,
     rep.filled = {k: v for k, v in rep.filled.items() if v}
 
 
-def _check_gaps(src: str, col: str, t: np.ndarray, line_no: np.ndarray,
-                max_gap: float | None) -> None:
-    """Refuse a gap in the (increasing) time axis above ``max_gap`` or the default limit."""
-    dt = np.diff(t)
-    if not len(dt):
-        return
-    med = float(np.median(dt))
-    limit = max_gap if max_gap is not None else max(GAP_FLOOR_S, GAP_MEDIANS * med)
-    over = dt > limit
-    if not np.isfinite(dt).all():  # t spans more than a float can hold
-        over |= ~np.isfinite(dt)
-    if not over.any():
-        return
-    k = int(np.argmax(over))
-    why = ("max_gap" if max_gap is not None else
-           f"{GAP_MEDIANS:g} x the median interval {_fmt(med)} s, at least {GAP_FLOOR_S:g} s: "
-           "later stages resample on that interval")
-    more = int(over.sum()) - 1
-    raise InputError(
-        f"{src}: row {line_no[k + 1]}, column {col}: time jumps {_fmt(dt[k])} s after "
-        f"{_fmt(t[k])} s at row {line_no[k]}, more than the {_fmt(limit)} s accepted ({why})"
-        + (f" [+{more} more]" if more > 0 else "")
-        + "; a glitched time stamp? (max_gap, --max-gap, accepts larger gaps)")
-
-
 # ---------------------------------------------------------------------------- assembly
 
 
@@ -616,10 +616,10 @@ def _sampling(t: np.ndarray) -> dict[str, Any]:
     }
 
 
-def _build(values, t, depth, stern_sign, rep: ImportReport, used) -> Trajectory:
-    from uuvgen.nav.earth import radii
-    from uuvgen.nav.rotation import apply, apply_t, dcm_nb
-
+def _build(values: dict[str, np.ndarray], t: np.ndarray, depth: float | None, stern_sign: int,
+           rep: ImportReport, used: dict[str, Column]) -> Trajectory:
+    """The trajectory of the checked columns (SI): position, attitude, the velocities (logged
+    or derived), the body rates and the commands; every choice goes into ``rep`` and the attrs."""
     n = len(t)
     lat = values["lat"]
     lon = values["lon"]
@@ -632,40 +632,36 @@ def _build(values, t, depth, stern_sign, rep: ImportReport, used) -> Trajectory:
     heading = np.mod(values["heading"], 2 * np.pi)
     heading[heading >= 2 * np.pi] = 0.0
     att = np.column_stack([roll, pitch, heading])
+    vel_n, vel_b = _velocities(values, t, z, att, depth, rep, used)
+    rate_b = _body_rates(values, rep, used)
+    commands = _commands(values, t, stern_sign, rep, used)
+    rep.sampling = _sampling(t)
+    nav = Nav(t=t, lat=lat, lon=lon, depth=z, att=att, vel_n=vel_n, vel_b=vel_b, rate_b=rate_b)
+    return Trajectory(nav=nav, imu=None, commands=commands, attrs=_attrs(rep, stern_sign))
+
+
+def _velocities(values: dict[str, np.ndarray], t: np.ndarray, z: np.ndarray, att: np.ndarray,
+                depth: float | None, rep: ImportReport, used: dict[str, Column]
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """(vel_n, vel_b): both as logged; one logged and the other through the attitude; neither
+    logged, vel_n from lat/lon/depth by central differences and vel_b through the attitude."""
+    from uuvgen.nav.earth import radii
+    from uuvgen.nav.rotation import apply, apply_t, dcm_nb
+
     c = dcm_nb(att)
-
-    def col(key):
-        return used[key][2]
-
     has_b = "u" in values
     has_n = "vn" in values or "ve" in values
     if has_n and not ("vn" in values and "ve" in values):
         have, lack = ("vn", "ve") if "vn" in values else ("ve", "vn")
-        raise InputError(f"{rep.source}: {col(have)} without {QUANTITIES[lack].canonical}: "
+        raise InputError(f"{rep.source}: {used[have][2]} without {QUANTITIES[lack].canonical}: "
                          "NED velocity needs both (or --map one)")
-    vel_b = vel_n = None
-    if has_b:
-        missing = [k for k in ("v", "w") if k not in values]
-        if missing:
-            rep.assumed.append(f"body {', '.join(missing)} = 0 m/s (not logged)")
-        vel_b = np.column_stack([values.get(k, np.zeros(n)) for k in ("u", "v", "w")])
-    elif "v" in values or "w" in values:
-        for k in ("v", "w"):
-            if k in values:
-                rep.ignored[col(k)] = "body velocity without u_mps"
-                del rep.columns[k]
-    if has_n:
-        if "vd" in values:
-            vd = values["vd"]
-        else:
-            vd = np.zeros(n) if depth is not None else np.gradient(z, t)
-            rep.derived.append("vel_n down from the depth series (central differences)"
-                               if depth is None else "vel_n down = 0 m/s (assumed depth)")
-        vel_n = np.column_stack([values["vn"], values["ve"], vd])
+    vel_b = _logged_body_velocity(values, len(t), rep, used)
+    vel_n = _logged_ned_velocity(values, t, z, depth, rep) if has_n else None
     if vel_n is None and vel_b is not None:
         vel_n = apply(c, vel_b)
         rep.derived.append("vel_n from the body velocity and the attitude (C_b^n vel_b)")
     if vel_n is None:
+        lat, lon = values["lat"], values["lon"]
         r_m, r_n = radii(lat)
         h = -z
         vn = np.gradient(lat, t) * (r_m + h)
@@ -679,24 +675,64 @@ def _build(values, t, depth, stern_sign, rep: ImportReport, used) -> Trajectory:
         rep.derived.append("vel_b from vel_n and the attitude (C_n^b vel_n)")
     if has_b and has_n:
         rep.choices.append("both body and NED velocities logged: both kept")
+    return vel_n, vel_b
 
-    rate_b = None
+
+def _logged_body_velocity(values: dict[str, np.ndarray], n: int, rep: ImportReport,
+                          used: dict[str, Column]) -> np.ndarray | None:
+    """The logged body velocity (u, with v and w taken as 0 when not logged), or None
+    without u (then v and w are ignored)."""
+    if "u" in values:
+        missing = [k for k in ("v", "w") if k not in values]
+        if missing:
+            rep.assumed.append(f"body {', '.join(missing)} = 0 m/s (not logged)")
+        return np.column_stack([values.get(k, np.zeros(n)) for k in ("u", "v", "w")])
+    if "v" in values or "w" in values:
+        for k in ("v", "w"):
+            if k in values:
+                rep.ignored[used[k][2]] = "body velocity without u_mps"
+                del rep.columns[k]
+    return None
+
+
+def _logged_ned_velocity(values: dict[str, np.ndarray], t: np.ndarray, z: np.ndarray,
+                         depth: float | None, rep: ImportReport) -> np.ndarray:
+    """The logged NED velocity (vn, ve; vd from the depth series when not logged, 0 with an
+    assumed depth)."""
+    if "vd" in values:
+        vd = values["vd"]
+    else:
+        vd = np.zeros(len(t)) if depth is not None else np.gradient(z, t)
+        rep.derived.append("vel_n down from the depth series (central differences)"
+                           if depth is None else "vel_n down = 0 m/s (assumed depth)")
+    return np.column_stack([values["vn"], values["ve"], vd])
+
+
+def _body_rates(values: dict[str, np.ndarray], rep: ImportReport,
+                used: dict[str, Column]) -> np.ndarray | None:
+    """The body rates (p, q, r), or None unless all three are logged."""
     present = [k for k in ("p", "q", "r") if k in values]
     if len(present) == 3:
-        rate_b = np.column_stack([values[k] for k in ("p", "q", "r")])
-    elif present:
+        return np.column_stack([values[k] for k in ("p", "q", "r")])
+    if present:
         for k in present:
-            rep.ignored[col(k)] = "rate_b needs p, q and r"
+            rep.ignored[used[k][2]] = "rate_b needs p, q and r"
             del rep.columns[k]
-        rep.choices.append(f"rate_b not stored: only {', '.join(col(k) for k in present)} logged")
+        rep.choices.append(f"rate_b not stored: only {', '.join(used[k][2] for k in present)} logged")
+    return None
 
+
+def _commands(values: dict[str, np.ndarray], t: np.ndarray, stern_sign: int, rep: ImportReport,
+              used: dict[str, Column]) -> Commands | None:
+    """Rudder and stern (the deflection where logged, else the command; stern sign applied)
+    and the speed command, or None when none is logged."""
     cmds: dict[str, np.ndarray] = {}
     for name in ("rudder", "stern"):
         meas, cmd = name in values, f"{name}_cmd" in values
         if meas and cmd:
-            rep.choices.append(f"{name}: deflection {col(name)} used, command "
-                               f"{col(name + '_cmd')} ignored")
-            rep.ignored[col(name + "_cmd")] = f"{name} deflection {col(name)} used instead"
+            rep.choices.append(f"{name}: deflection {used[name][2]} used, command "
+                               f"{used[name + '_cmd'][2]} ignored")
+            rep.ignored[used[name + "_cmd"][2]] = f"{name} deflection {used[name][2]} used instead"
             del rep.columns[name + "_cmd"]
         if meas or cmd:
             cmds[name] = values[name] if meas else values[f"{name}_cmd"]
@@ -705,11 +741,12 @@ def _build(values, t, depth, stern_sign, rep: ImportReport, used) -> Trajectory:
         rep.choices.append("stern plane sign flipped (--stern-sign -1): positive = nose up")
     if "speed_cmd" in values:
         cmds["speed"] = values["speed_cmd"]
-    commands = Commands(t=t.copy(), **cmds) if cmds else None
+    return Commands(t=t.copy(), **cmds) if cmds else None
 
-    rep.sampling = _sampling(t)
-    nav = Nav(t=t, lat=lat, lon=lon, depth=z, att=att, vel_n=vel_n, vel_b=vel_b, rate_b=rate_b)
-    attrs = {
+
+def _attrs(rep: ImportReport, stern_sign: int) -> dict[str, Any]:
+    """The trajectory's attrs: the source, the sampling, and the report's choices."""
+    return {
         "source_file": Path(rep.source).name,
         "source_sha256": rep.sha256,
         "source_columns": json.dumps(rep.columns),
@@ -722,4 +759,3 @@ def _build(values, t, depth, stern_sign, rep: ImportReport, used) -> Trajectory:
         "stern_sign": stern_sign,
         "import_report": json.dumps(rep.to_dict()),
     }
-    return Trajectory(nav=nav, imu=None, commands=commands, attrs=attrs)
