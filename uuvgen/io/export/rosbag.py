@@ -32,6 +32,7 @@ is yaw 0. With ``ned``: ``map_ned`` (x north, y east, z down) and ``base_link_fr
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -77,60 +78,46 @@ def _stamp(ts, ns: int):
                                                     nanosec=int(ns % 1_000_000_000))
 
 
+@dataclass
+class _Odometry:
+    """The truth in the bag's frames, converted in bulk: one row per odometry message."""
+
+    ns: np.ndarray      # time stamps, ns
+    pos: np.ndarray     # (N, 3) position in the world frame, m
+    quat: np.ndarray    # (N, 4) body-to-world attitude, w x y z
+    lin: np.ndarray     # (N, 3) velocity over ground in the body frame, m/s
+    ang: np.ndarray     # (N, 3) omega_eb in the body frame, rad/s
+
+
+@dataclass
+class _ImuStream:
+    """The measured IMU in the bag's body frame, with the message covariances."""
+
+    ns: np.ndarray
+    gyro: np.ndarray
+    acc: np.ndarray
+    cov_w: np.ndarray
+    cov_a: np.ndarray
+    no_orientation: np.ndarray
+
+
 def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | None = None,
           progress=None) -> dict:
     """Write the bag directory at ``path`` (created by the writer)."""
-    from uuvgen.io.export.euroc import to_ns
-    from uuvgen.nav import earth
-
     require()
     ts = _typestore()
-    T = ts.types
     nav = traj.nav
     if np.any(np.asarray(nav.t) < 0) or (traj.imu is not None and np.any(traj.imu.t < 0)):
         raise InputError("rosbag: time stamps must be >= 0 s (start the window at t0 >= 0 s)")
     lf = frames.local_frame_for(nav, frame)
     world_id, body_id = FRAME_IDS[frame]
     origin = lf.describe()
-
-    # truth, converted in bulk
-    pos = lf.position(nav.lat, nav.lon, nav.depth)
-    c_bw = lf.pose(nav.lat, nav.lon, nav.att)
-    quat = frames.quat_from_dcm(c_bw)
-    c_nb = frames.dcm_nb(nav.att)
-    vel_b = frames.apply_t(c_nb, nav.vel_n)                     # FRD, over ground
-    notes = []
-    if nav.rate_b is not None:
-        w_en = earth.transport_rate_n(nav.lat, -np.asarray(nav.depth), np.asarray(nav.vel_n))
-        w_eb = np.asarray(nav.rate_b) + frames.apply_t(c_nb, w_en)
-    else:
-        w_eb = np.zeros((len(nav.t), 3))
-        notes.append("no body rates in the artefact: odometry angular twist is zero")
-    lin = lf.body_vec(vel_b)
-    ang = lf.body_vec(w_eb)
-    ns_nav = to_ns(nav.t)
-
-    zeros36 = np.zeros(36)
-    imu_rows = 0
-    if traj.imu is not None:
-        imu = traj.imu
-        gyro = lf.body_vec(imu.gyro)
-        acc = lf.body_vec(imu.accel)
-        ns_imu = to_ns(imu.t)
-        imu_rows = len(imu.t)
-        spec = imu_spec(traj)
-        dt = traj.dt
-        cov_w = np.zeros(9)
-        cov_a = np.zeros(9)
-        if spec is not None:
-            cov_w[[0, 4, 8]] = np.asarray(spec.gyro.arw) ** 2 / dt
-            cov_a[[0, 4, 8]] = np.asarray(spec.accel.vrw) ** 2 / dt
-        no_orientation = np.zeros(9)
-        no_orientation[0] = -1.0
-    else:
+    notes: list[str] = []
+    odo = _odometry(nav, lf, notes)
+    imu = _imu_stream(traj, lf)
+    if traj.imu is None:
         notes.append("the artefact has no /imu group: odometry only")
-    total = len(nav.t) + imu_rows
-    done = 0
+    imu_rows = len(imu.ns)
 
     writer = _open_writer(path)
     for key, value in (("uuvgen_frame", frame), ("uuvgen_source", str(source or "")),
@@ -143,61 +130,135 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
         c_odom = writer.add_connection(ODOM_TOPIC, ODOM_T, typestore=ts)
         c_fix = writer.add_connection(ORIGIN_TOPIC, FIX_T, typestore=ts)
         c_imu = writer.add_connection(IMU_TOPIC, IMU_T, typestore=ts) if imu_rows else None
-        V3, Q, P = T["geometry_msgs/msg/Vector3"], T["geometry_msgs/msg/Quaternion"], \
-            T["geometry_msgs/msg/Point"]
-        Hd = T["std_msgs/msg/Header"]
-        fix = T[FIX_T](
-            header=Hd(stamp=_stamp(ts, int(ns_nav[0])), frame_id=world_id),
-            status=T["sensor_msgs/msg/NavSatStatus"](status=0, service=0),
-            latitude=origin["origin_lat_deg"], longitude=origin["origin_lon_deg"],
-            altitude=origin["origin_height_m"], position_covariance=np.zeros(9),
-            position_covariance_type=0)
-        writer.write(c_fix, int(ns_nav[0]), ts.serialize_cdr(fix, FIX_T))
-
-        # merge both streams in time order
-        i = j = 0
-        n_nav = len(nav.t)
-        while i < n_nav or j < imu_rows:
-            if j >= imu_rows or (i < n_nav and ns_nav[i] <= ns_imu[j]):
-                ns = int(ns_nav[i])
-                msg = T[ODOM_T](
-                    header=Hd(stamp=_stamp(ts, ns), frame_id=world_id), child_frame_id=body_id,
-                    pose=T["geometry_msgs/msg/PoseWithCovariance"](
-                        pose=T["geometry_msgs/msg/Pose"](
-                            position=P(x=float(pos[i, 0]), y=float(pos[i, 1]), z=float(pos[i, 2])),
-                            orientation=Q(x=float(quat[i, 1]), y=float(quat[i, 2]),
-                                          z=float(quat[i, 3]), w=float(quat[i, 0]))),
-                        covariance=zeros36),
-                    twist=T["geometry_msgs/msg/TwistWithCovariance"](
-                        twist=T["geometry_msgs/msg/Twist"](
-                            linear=V3(x=float(lin[i, 0]), y=float(lin[i, 1]), z=float(lin[i, 2])),
-                            angular=V3(x=float(ang[i, 0]), y=float(ang[i, 1]), z=float(ang[i, 2]))),
-                        covariance=zeros36))
-                writer.write(c_odom, ns, ts.serialize_cdr(msg, ODOM_T))
-                i += 1
-            else:
-                ns = int(ns_imu[j])
-                msg = T[IMU_T](
-                    header=Hd(stamp=_stamp(ts, ns), frame_id=body_id),
-                    orientation=Q(x=0.0, y=0.0, z=0.0, w=1.0),
-                    orientation_covariance=no_orientation,
-                    angular_velocity=V3(x=float(gyro[j, 0]), y=float(gyro[j, 1]),
-                                        z=float(gyro[j, 2])),
-                    angular_velocity_covariance=cov_w,
-                    linear_acceleration=V3(x=float(acc[j, 0]), y=float(acc[j, 1]),
-                                           z=float(acc[j, 2])),
-                    linear_acceleration_covariance=cov_a)
-                writer.write(c_imu, ns, ts.serialize_cdr(msg, IMU_T))
-                j += 1
-            done += 1
-            if progress is not None and done % 5000 == 0:
-                progress(done, total)
+        ns0 = int(odo.ns[0])
+        writer.write(c_fix, ns0, ts.serialize_cdr(_origin_fix(ts, origin, ns0, world_id), FIX_T))
+        _write_merged(writer, ts, (c_odom, c_imu), odo, imu, (world_id, body_id), progress)
+    total = len(nav.t) + imu_rows
     if progress is not None:
         progress(total, total)
     counts = {"odometry": len(nav.t), "imu": imu_rows, "origin": 1}
     files = sorted(str(p.relative_to(path)) for p in path.rglob("*") if p.is_file())
     return {"files": files, "counts": counts, "origin": {**origin, "frame_ids": [world_id, body_id]},
             "notes": notes}
+
+
+def _odometry(nav: Nav, lf: frames.LocalFrame, notes: list[str]) -> _Odometry:
+    """The odometry of ``nav`` in the local frame ``lf``; without body rates the angular
+    twist is zero (and ``notes`` says so)."""
+    from uuvgen.io.export.euroc import to_ns
+    from uuvgen.nav import earth
+
+    pos = lf.position(nav.lat, nav.lon, nav.depth)
+    c_bw = lf.pose(nav.lat, nav.lon, nav.att)
+    quat = frames.quat_from_dcm(c_bw)
+    c_nb = frames.dcm_nb(nav.att)
+    vel_b = frames.apply_t(c_nb, nav.vel_n)                     # FRD, over ground
+    if nav.rate_b is not None:
+        w_en = earth.transport_rate_n(nav.lat, -np.asarray(nav.depth), np.asarray(nav.vel_n))
+        w_eb = np.asarray(nav.rate_b) + frames.apply_t(c_nb, w_en)
+    else:
+        w_eb = np.zeros((len(nav.t), 3))
+        notes.append("no body rates in the artefact: odometry angular twist is zero")
+    return _Odometry(ns=to_ns(nav.t), pos=pos, quat=quat, lin=lf.body_vec(vel_b),
+                     ang=lf.body_vec(w_eb))
+
+
+def _imu_stream(traj: Trajectory, lf: frames.LocalFrame) -> _ImuStream:
+    """The artefact's measured IMU in the body frame of ``lf`` (an empty stream without an
+    /imu group); rate covariances from the IMU spec's white noise (N^2 / dt), zero without
+    a spec; orientation marked unknown (covariance[0] = -1)."""
+    from uuvgen.io.export.euroc import to_ns
+
+    imu = traj.imu
+    if imu is None:
+        return _ImuStream(ns=np.zeros(0, dtype=np.int64), gyro=np.zeros((0, 3)),
+                          acc=np.zeros((0, 3)), cov_w=np.zeros(9), cov_a=np.zeros(9),
+                          no_orientation=np.zeros(9))
+    spec = imu_spec(traj)
+    dt = traj.dt
+    cov_w = np.zeros(9)
+    cov_a = np.zeros(9)
+    if spec is not None:
+        cov_w[[0, 4, 8]] = np.asarray(spec.gyro.arw) ** 2 / dt
+        cov_a[[0, 4, 8]] = np.asarray(spec.accel.vrw) ** 2 / dt
+    no_orientation = np.zeros(9)
+    no_orientation[0] = -1.0
+    return _ImuStream(ns=to_ns(imu.t), gyro=lf.body_vec(imu.gyro), acc=lf.body_vec(imu.accel),
+                      cov_w=cov_w, cov_a=cov_a, no_orientation=no_orientation)
+
+
+def _origin_fix(ts, origin: dict, ns: int, world_id: str):
+    """The NavSatFix of the world frame's origin, stamped ``ns``."""
+    T = ts.types
+    return T[FIX_T](
+        header=T["std_msgs/msg/Header"](stamp=_stamp(ts, ns), frame_id=world_id),
+        status=T["sensor_msgs/msg/NavSatStatus"](status=0, service=0),
+        latitude=origin["origin_lat_deg"], longitude=origin["origin_lon_deg"],
+        altitude=origin["origin_height_m"], position_covariance=np.zeros(9),
+        position_covariance_type=0)
+
+
+def _write_merged(writer, ts, conns: tuple, odo: _Odometry, imu: _ImuStream,
+                  frame_ids: tuple[str, str], progress) -> None:
+    """Write the odometry and the IMU messages merged in time order (odometry first at a
+    tie), calling ``progress(done, total)`` every 5000 messages."""
+    c_odom, c_imu = conns
+    world_id, body_id = frame_ids
+    n_nav = len(odo.ns)
+    imu_rows = len(imu.ns)
+    total = n_nav + imu_rows
+    i = j = done = 0
+    while i < n_nav or j < imu_rows:
+        if j >= imu_rows or (i < n_nav and odo.ns[i] <= imu.ns[j]):
+            ns = int(odo.ns[i])
+            msg = _odometry_msg(ts, odo, i, ns, world_id, body_id)
+            writer.write(c_odom, ns, ts.serialize_cdr(msg, ODOM_T))
+            i += 1
+        else:
+            ns = int(imu.ns[j])
+            writer.write(c_imu, ns, ts.serialize_cdr(_imu_msg(ts, imu, j, ns, body_id), IMU_T))
+            j += 1
+        done += 1
+        if progress is not None and done % 5000 == 0:
+            progress(done, total)
+
+
+def _odometry_msg(ts, odo: _Odometry, i: int, ns: int, world_id: str, body_id: str):
+    """The Odometry message of row ``i`` (covariances zero)."""
+    T = ts.types
+    V3, Q, P = T["geometry_msgs/msg/Vector3"], T["geometry_msgs/msg/Quaternion"], \
+        T["geometry_msgs/msg/Point"]
+    pos, quat, lin, ang = odo.pos, odo.quat, odo.lin, odo.ang
+    zeros36 = np.zeros(36)
+    return T[ODOM_T](
+        header=T["std_msgs/msg/Header"](stamp=_stamp(ts, ns), frame_id=world_id),
+        child_frame_id=body_id,
+        pose=T["geometry_msgs/msg/PoseWithCovariance"](
+            pose=T["geometry_msgs/msg/Pose"](
+                position=P(x=float(pos[i, 0]), y=float(pos[i, 1]), z=float(pos[i, 2])),
+                orientation=Q(x=float(quat[i, 1]), y=float(quat[i, 2]),
+                              z=float(quat[i, 3]), w=float(quat[i, 0]))),
+            covariance=zeros36),
+        twist=T["geometry_msgs/msg/TwistWithCovariance"](
+            twist=T["geometry_msgs/msg/Twist"](
+                linear=V3(x=float(lin[i, 0]), y=float(lin[i, 1]), z=float(lin[i, 2])),
+                angular=V3(x=float(ang[i, 0]), y=float(ang[i, 1]), z=float(ang[i, 2]))),
+            covariance=zeros36))
+
+
+def _imu_msg(ts, imu: _ImuStream, j: int, ns: int, body_id: str):
+    """The Imu message of sample ``j`` (no orientation, REP-145)."""
+    T = ts.types
+    V3 = T["geometry_msgs/msg/Vector3"]
+    gyro, acc = imu.gyro, imu.acc
+    return T[IMU_T](
+        header=T["std_msgs/msg/Header"](stamp=_stamp(ts, ns), frame_id=body_id),
+        orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+        orientation_covariance=imu.no_orientation,
+        angular_velocity=V3(x=float(gyro[j, 0]), y=float(gyro[j, 1]), z=float(gyro[j, 2])),
+        angular_velocity_covariance=imu.cov_w,
+        linear_acceleration=V3(x=float(acc[j, 0]), y=float(acc[j, 1]), z=float(acc[j, 2])),
+        linear_acceleration_covariance=imu.cov_a)
 
 
 def read(path: Path) -> Trajectory:
