@@ -86,72 +86,89 @@ def _band(ax, t, centre, thr, label=True):
 
 
 def draw_comparison(fig, ev: dict, ref, cands) -> None:
-    """Figure 11 with trajectories."""
+    """Figure 11 with trajectories: (a) attitude, (b) speed, (c) depth, horizontal distance
+    and plan view, (d) 3-D paths; the reference with its threshold band, the candidates on top."""
     t = np.asarray(ev["t"], float)
     names, thr = ev["names"], ev["thresholds"]
     r = _aligned(t, [ref])[0]
     cs = _aligned(t, cands)
     grid = fig.add_gridspec(4, 2, height_ratios=[1, 1, 1, 1.8])
     colours = [CANDIDATE_COLOURS[i % len(CANDIDATE_COLOURS)] for i in range(len(cs))]
-
-    def series(a, key):
-        if key == "heading":
-            h = np.degrees(np.unwrap(a.att[:, 2]))
-            return h
-        if key == "roll":
-            return np.degrees(a.att[:, 0])
-        if key == "pitch":
-            return np.degrees(a.att[:, 1])
-        if key == "velocity":
-            return np.linalg.norm(a.vel_n, axis=1)
-        if key == "depth":
-            return np.asarray(a.depth, float)
-        raise KeyError(key)
-
     axes = {}
     for row, key in enumerate(("heading", "roll", "pitch")):
         axes[key] = fig.add_subplot(grid[row, 0])
     for row, key in enumerate(("velocity", "depth", "horizontal")):
         axes[key] = fig.add_subplot(grid[row, 1], sharex=axes["heading"])
-    ref_h = series(r, "heading")
-    for key in ("heading", "roll", "pitch", "velocity", "depth"):
-        ax = axes[key]
-        y = series(r, key)
-        band = _display(key, thr[key])
-        _band(ax, t, y, band, label=key == "heading")
-        ax.plot(*thin(t, y), color="k", lw=1.0, label="reference" if key == "heading" else None)
-        for c, name, colour in zip(cs, names, colours, strict=True):
-            yc = series(c, key)
-            if key == "heading":  # unwrapped, shifted by whole turns to sit on the reference
-                yc = yc + 360.0 * np.round(np.mean(ref_h - yc) / 360.0)
-            ax.plot(*thin(t, yc), color=colour, lw=0.9, label=name if key == "heading" else None)
-        ax.set_ylabel(f"{_LABEL[key]} ({_UNIT[key]})")
-        ax.grid(alpha=0.3)
+    _draw_series(axes, t, r, cs, names, colours, thr)
     axes["depth"].invert_yaxis()
-    err = ev["errors"].get("horizontal")
-    ax = axes["horizontal"]
-    ax.fill_between(t, 0, thr["horizontal"], label="threshold", **BAND)
-    for j, (name, colour) in enumerate(zip(names, colours, strict=True)):
-        if err is not None:
-            ax.plot(*thin(t, err[:, j]), color=colour, lw=0.9, label=name)
-    ax.set_ylabel("horizontal distance (m)")
-    ax.grid(alpha=0.3)
+    _draw_horizontal(axes["horizontal"], t, ev["errors"].get("horizontal"), thr["horizontal"],
+                     names, colours)
     axes["heading"].set_title("(a) attitude")
     axes["velocity"].set_title("(b) velocity")
     axes["depth"].set_title("(c) position: depth and horizontal distance")
     axes["heading"].legend(fontsize=7, loc="best")
     for key in ("pitch", "horizontal"):
         axes[key].set_xlabel("time (s)")
+    _draw_paths(fig.add_subplot(grid[3, 0]), fig.add_subplot(grid[3, 1], projection="3d"),
+                r, cs, names, colours)
 
-    # plan view and 3-D paths, north/east from the reference's first scored sample
+
+def _series(a, key: str):
+    """The drawn series of a resampled navigation ``a``: heading unwrapped, roll and pitch
+    in degrees, speed (norm of vel_n), depth."""
+    if key == "heading":
+        h = np.degrees(np.unwrap(a.att[:, 2]))
+        return h
+    if key == "roll":
+        return np.degrees(a.att[:, 0])
+    if key == "pitch":
+        return np.degrees(a.att[:, 1])
+    if key == "velocity":
+        return np.linalg.norm(a.vel_n, axis=1)
+    if key == "depth":
+        return np.asarray(a.depth, float)
+    raise KeyError(key)
+
+
+def _draw_series(axes: dict, t, r, cs, names, colours, thr: dict) -> None:
+    """Heading, roll, pitch, speed and depth: the reference with its band, each candidate
+    (its heading shifted by whole turns to sit on the reference's)."""
+    ref_h = _series(r, "heading")
+    for key in ("heading", "roll", "pitch", "velocity", "depth"):
+        ax = axes[key]
+        y = _series(r, key)
+        band = _display(key, thr[key])
+        _band(ax, t, y, band, label=key == "heading")
+        ax.plot(*thin(t, y), color="k", lw=1.0, label="reference" if key == "heading" else None)
+        for c, name, colour in zip(cs, names, colours, strict=True):
+            yc = _series(c, key)
+            if key == "heading":  # unwrapped, shifted by whole turns to sit on the reference
+                yc = yc + 360.0 * np.round(np.mean(ref_h - yc) / 360.0)
+            ax.plot(*thin(t, yc), color=colour, lw=0.9, label=name if key == "heading" else None)
+        ax.set_ylabel(f"{_LABEL[key]} ({_UNIT[key]})")
+        ax.grid(alpha=0.3)
+
+
+def _draw_horizontal(ax, t, err, thr: float, names, colours) -> None:
+    """The stored horizontal distance of each candidate (``err``: (N, candidates), or None)
+    over the band [0, threshold]."""
+    ax.fill_between(t, 0, thr, label="threshold", **BAND)
+    for j, (name, colour) in enumerate(zip(names, colours, strict=True)):
+        if err is not None:
+            ax.plot(*thin(t, err[:, j]), color=colour, lw=0.9, label=name)
+    ax.set_ylabel("horizontal distance (m)")
+    ax.grid(alpha=0.3)
+
+
+def _draw_paths(ax_p, ax_3, r, cs, names, colours) -> None:
+    """The plan view (``ax_p``) and the 3-D paths (``ax_3``), north/east from the
+    reference's first scored sample."""
     lat0, lon0 = r.lat[:1], r.lon[:1]
 
     def ne(a):
         n, e = local_north_east(np.r_[lat0, a.lat], np.r_[lon0, a.lon])
         return n[1:], e[1:]
 
-    ax_p = fig.add_subplot(grid[3, 0])
-    ax_3 = fig.add_subplot(grid[3, 1], projection="3d")
     n, e = ne(r)
     ax_p.plot(*thin(e, n), color="k", lw=1.2, label="reference")
     ax_3.plot(*thin(e, n), thin(e, r.depth)[1], color="k", lw=1.2, label="reference")
