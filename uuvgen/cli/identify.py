@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import Any
 
 import typer
 
@@ -85,73 +86,17 @@ def register(app: typer.Typer) -> None:
         force: bool = typer.Option(False, "--force", help="Overwrite existing outputs."),
         quiet: bool = typer.Option(False, "-q", "--quiet", help="Print nothing on success."),
     ) -> None:
-        from uuvgen.config.loader import load, validate
-        from uuvgen.config.vehicle import Vehicle
-        from uuvgen.errors import UsageError
-        from uuvgen.identify import LaavIdentifier
-        from uuvgen.identify.report import compare as compare_fits
-        from uuvgen.identify.report import summary as summarize
-        from uuvgen.identify.report import vehicle_yaml
-        from uuvgen.io.artefact import atomic_path, check_output_path, read_trajectory
-        from uuvgen.io.segments import read_segments, trial_identity
-
-        chans = tuple(c.strip() for c in channels.split(",") if c.strip())
+        opts = dict(locals())
         if output is None:
             output = trial.parent / f"{trial.stem}.vehicle.yaml"
-        outs = [p for p in (output, report, plot) if p is not None]
-        if len({p.resolve() for p in outs}) != len(outs):
-            raise UsageError("-o, --report and --plot must name different files")
-        for p in outs:
-            check_output_path(p, force)
-        prior_vehicle = load(Vehicle, prior)[0] if prior is not None else None
-        traj = read_trajectory(trial)
-        segset = read_segments(segments) if segments is not None else None
-        ident_src = trial_identity(trial, traj)
-        if segset is not None:
-            sha = segset.source.get("sha256")
-            if sha and sha != ident_src["sha256"] and not quiet:
-                sys.stderr.write(f"uuvgen: warning: {segments} was made from another file "
-                                 f"({segset.source.get('path', '?')}), not {trial}\n")
-
-        def make(opt: str):
-            return LaavIdentifier(
-                t_from=cli_quantity(t_from, "s", "--from"), t_to=cli_quantity(t_to, "s", "--to"),
-                optimizer=opt, polish=polish, seed=seed, population=population,
-                generations=generations, crossover=crossover, mutation=mutation,
-                vaccine=vaccine, prior=prior_vehicle,
-                use_commands=False if no_commands else "auto", channels=chans)
-
+        _check_outputs(output, report, plot, force)
+        prior_vehicle, traj, segset, ident_src = _read_inputs(trial, segments, prior, quiet)
         fit_args = {"trial_name": str(trial), "source": ident_src}
-        ident = _run(make(optimizer), traj, segset, quiet, fit_args)
-        other = _run(make("de" if optimizer == "diga" else "diga"), traj, segset, quiet,
-                     fit_args) if compare else None
-
-        vehicle = ident.vehicle_
-        validate(Vehicle, vehicle, str(output))  # what generate will read
-        text = vehicle_yaml(vehicle, ident.result_, str(trial))
-        from uuvgen.io.publish import publishing
-
-        with publishing(force=force):  # all outputs or none
-            with atomic_path(output) as tmp:
-                tmp.write_text(text, encoding="utf-8")
-            if report is not None:
-                from uuvgen.io.identification import write_identification
-
-                write_identification(report, ident.result_, vehicle_yaml=text, force=force)
-            if plot is not None:
-                from uuvgen.plot.identify import plot_fits
-
-                fmt = plot.suffix.lstrip(".") or "png"
-                t0, t1 = ident.window_
-                with atomic_path(plot) as tmp:
-                    plot_fits(ident.fits_, tmp, rmse=ident.rmse_, fmt=fmt,
-                              title=f"{trial}: identified LAAV model, window {t0:g}..{t1:g} s")
-        summary = summarize(ident.result_)
-        summary["output"] = str(output)
-        if report is not None:
-            summary["report"] = str(report)
-        if other is not None:
-            summary["compare"] = compare_fits(ident.result_, other.result_)
+        ident = _run(_identifier(opts, optimizer, prior_vehicle), traj, segset, quiet, fit_args)
+        other = _run(_identifier(opts, "de" if optimizer == "diga" else "diga", prior_vehicle),
+                     traj, segset, quiet, fit_args) if compare else None
+        _publish(ident, trial, output, report, plot, force)
+        summary = _summary(ident, other, output, report)
         if as_json:
             from uuvgen.io.identification import jsonable
 
@@ -159,6 +104,96 @@ def register(app: typer.Typer) -> None:
         elif not quiet:
             _print(ident.result_, None if other is None else other.result_, output, report,
                    plot)
+
+
+def _check_outputs(output: Path, report: Path | None, plot: Path | None, force: bool) -> None:
+    """The output files are distinct, and new unless ``force``."""
+    from uuvgen.errors import UsageError
+    from uuvgen.io.artefact import check_output_path
+
+    outs = [p for p in (output, report, plot) if p is not None]
+    if len({p.resolve() for p in outs}) != len(outs):
+        raise UsageError("-o, --report and --plot must name different files")
+    for p in outs:
+        check_output_path(p, force)
+
+
+def _read_inputs(trial: Path, segments: Path | None, prior: Path | None, quiet: bool
+                 ) -> tuple[Any, Any, Any, dict]:
+    """(prior vehicle or None, the trial, its segments or None, the trial's identity); warns
+    on stderr when the segments were made from another file."""
+    from uuvgen.config.loader import load
+    from uuvgen.config.vehicle import Vehicle
+    from uuvgen.io.artefact import read_trajectory
+    from uuvgen.io.segments import read_segments, trial_identity
+
+    prior_vehicle = load(Vehicle, prior)[0] if prior is not None else None
+    traj = read_trajectory(trial)
+    segset = read_segments(segments) if segments is not None else None
+    ident_src = trial_identity(trial, traj)
+    if segset is not None:
+        sha = segset.source.get("sha256")
+        if sha and sha != ident_src["sha256"] and not quiet:
+            sys.stderr.write(f"uuvgen: warning: {segments} was made from another file "
+                             f"({segset.source.get('path', '?')}), not {trial}\n")
+    return prior_vehicle, traj, segset, ident_src
+
+
+def _identifier(o: dict[str, Any], optimizer: str, prior_vehicle: Any) -> Any:
+    """The ``LaavIdentifier`` the options describe, with ``optimizer``."""
+    from uuvgen.identify import LaavIdentifier
+
+    chans = tuple(c.strip() for c in o["channels"].split(",") if c.strip())
+    return LaavIdentifier(
+        t_from=cli_quantity(o["t_from"], "s", "--from"), t_to=cli_quantity(o["t_to"], "s", "--to"),
+        optimizer=optimizer, polish=o["polish"], seed=o["seed"], population=o["population"],
+        generations=o["generations"], crossover=o["crossover"], mutation=o["mutation"],
+        vaccine=o["vaccine"], prior=prior_vehicle,
+        use_commands=False if o["no_commands"] else "auto", channels=chans)
+
+
+def _publish(ident: Any, trial: Path, output: Path, report: Path | None, plot: Path | None,
+             force: bool) -> None:
+    """The vehicle file (checked as ``generate`` will read it), the fit report and Figure 7:
+    all of them or none."""
+    from uuvgen.config.loader import validate
+    from uuvgen.config.vehicle import Vehicle
+    from uuvgen.identify.report import vehicle_yaml
+    from uuvgen.io.artefact import atomic_path
+    from uuvgen.io.publish import publishing
+
+    vehicle = ident.vehicle_
+    validate(Vehicle, vehicle, str(output))  # what generate will read
+    text = vehicle_yaml(vehicle, ident.result_, str(trial))
+    with publishing(force=force):  # all outputs or none
+        with atomic_path(output) as tmp:
+            tmp.write_text(text, encoding="utf-8")
+        if report is not None:
+            from uuvgen.io.identification import write_identification
+
+            write_identification(report, ident.result_, vehicle_yaml=text, force=force)
+        if plot is not None:
+            from uuvgen.plot.identify import plot_fits
+
+            fmt = plot.suffix.lstrip(".") or "png"
+            t0, t1 = ident.window_
+            with atomic_path(plot) as tmp:
+                plot_fits(ident.fits_, tmp, rmse=ident.rmse_, fmt=fmt,
+                          title=f"{trial}: identified LAAV model, window {t0:g}..{t1:g} s")
+
+
+def _summary(ident: Any, other: Any, output: Path, report: Path | None) -> dict[str, Any]:
+    """The summary of the fit (``--json``), with the comparison when ``other`` ran."""
+    from uuvgen.identify.report import compare as compare_fits
+    from uuvgen.identify.report import summary as summarize
+
+    summary = summarize(ident.result_)
+    summary["output"] = str(output)
+    if report is not None:
+        summary["report"] = str(report)
+    if other is not None:
+        summary["compare"] = compare_fits(ident.result_, other.result_)
+    return summary
 
 
 #: LaavIdentifier parameter -> the flag that sets it (library errors name parameters)

@@ -129,22 +129,13 @@ def register(app: typer.Typer) -> None:
         plan_merge: str = O("0", "--plan-merge", help="Plan: drop a boundary closer than this "
                             "to the previous one, s."),
     ) -> None:
-        from uuvgen.io.artefact import read_trajectory
-        from uuvgen.io.segments import trial_identity
-
         opts = dict(locals())
         _check_outputs(output, plan, plot, as_json, force)
         _check_plan_options(opts)
         veh = _load_vehicle(vehicle)
         seg = _segmenter(opts)
-        traj = read_trajectory(trial)
-        with parameters():
-            _fit(seg, traj)
-        result = seg.segments_
-        result.source = trial_identity(trial, traj)
-        the_plan = None
-        if plan is not None:
-            the_plan = _infer(result, traj, opts, veh)
+        result, traj = _segment_trial(seg, trial)
+        the_plan = _infer(result, traj, opts, veh) if plan is not None else None
         _write(result, seg.signals_, the_plan, opts)
         if as_json:
             print_json(result.to_json())
@@ -240,6 +231,20 @@ def _fit(seg: Any, traj: Any) -> None:
                 task, completed=done, description=stage))
     else:
         seg.fit(traj)
+
+
+def _segment_trial(seg: Any, trial: Path) -> tuple[Any, Any]:
+    """(the segments, the trajectory) of ``trial`` by the segmenter ``seg``; the segments
+    record the trial's identity."""
+    from uuvgen.io.artefact import read_trajectory
+    from uuvgen.io.segments import trial_identity
+
+    traj = read_trajectory(trial)
+    with parameters():
+        _fit(seg, traj)
+    result = seg.segments_
+    result.source = trial_identity(trial, traj)
+    return result, traj
 
 
 def _infer(result: Any, traj: Any, o: dict[str, Any], vehicle: Any) -> Any:
