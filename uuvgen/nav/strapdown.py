@@ -34,7 +34,11 @@ RENORMALISE_EVERY = 1000  # steps between renormalisations of the attitude quate
 def run_ins(dtheta: np.ndarray, dv: np.ndarray, dt: float, lat0: float, lon0: float,
             depth0: float, att0, vel0, gravity_model: str = "constant",
             gravity_constant: float = earth.G_PAPER) -> InsResult:
-    """Integrate increments (M,3) from the initial state; returns the M+1 navigation states."""
+    """Integrate increments (M,3) from the initial state; returns the M+1 navigation states.
+
+    One long function on purpose: the step is a scalar hot loop on Python floats held in
+    local variables, and splitting it into helpers would add calls and tuple packing to
+    every step."""
     m = len(dtheta)
     lat = np.empty(m + 1)
     lon = np.empty(m + 1)
