@@ -322,9 +322,9 @@ def read_trial_csv(
     ``max_gap``: the largest accepted interval between two time stamps, s (default: 1000
     median intervals, at least 600 s); a larger gap is an ``InputError`` naming the row.
 
-    The phases below run in this order, and the first to fail names the problem: options,
-    ranges, columns, required columns, field counts, numbers, valid values, increasing time
-    and gaps, then the optional columns (filled, glitches counted) and the assembly.
+    The phases run in this order, and the first that fails raises: options, ranges, column
+    matching, required columns, field counts, conversion to SI, valid values, increasing
+    time, gaps; then the optional columns (filled, glitches counted) and the assembly.
     """
     src = str(path)
     if stern_sign not in (1, -1):
