@@ -93,17 +93,18 @@ class _Odometry:
 class _ImuStream:
     """The measured IMU in the bag's body frame, with the message covariances."""
 
-    ns: np.ndarray
-    gyro: np.ndarray
-    acc: np.ndarray
-    cov_w: np.ndarray
-    cov_a: np.ndarray
-    no_orientation: np.ndarray
+    ns: np.ndarray              # time stamps, ns (none without an /imu group)
+    gyro: np.ndarray            # (M, 3) omega_ib in the body frame, rad/s
+    acc: np.ndarray             # (M, 3) specific force in the body frame, m/s^2
+    cov_w: np.ndarray           # (9,) angular velocity covariance, row-major
+    cov_a: np.ndarray           # (9,) linear acceleration covariance, row-major
+    no_orientation: np.ndarray  # (9,) orientation covariance: [0] = -1, "not given"
 
 
 def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | None = None,
           progress=None) -> dict:
-    """Write the bag directory at ``path`` (created by the writer)."""
+    """Write the bag directory at ``path`` (created by the writer): the origin fix, then the
+    odometry and IMU messages in time order. Returns the files, message counts, origin, notes."""
     require()
     ts = _typestore()
     nav = traj.nav
