@@ -298,6 +298,9 @@ def _range_text(q: Quantity, lo: float, hi: float) -> str:
 # ---------------------------------------------------------------------------- the reader
 
 
+Column = tuple[int, float, str]  # a quantity's column: (index, factor to SI, name in the header)
+
+
 def read_trial_csv(
     path: str | Path,
     *,
@@ -318,19 +321,41 @@ def read_trial_csv(
     when bare), replacing the default range.
     ``max_gap``: the largest accepted interval between two time stamps, s (default: 1000
     median intervals, at least 600 s); a larger gap is an ``InputError`` naming the row.
+
+    The phases run in this order, and the first that fails raises: options, ranges, column
+    matching, required columns, field counts, conversion to SI, valid values, increasing
+    time, gaps; then the optional columns (filled, glitches counted) and the assembly.
     """
-    p = Path(path)
     src = str(path)
     if stern_sign not in (1, -1):
         raise UsageError(f"--stern-sign must be 1 or -1 (got {stern_sign})")
     if max_gap is not None and not (math.isfinite(max_gap) and max_gap > 0):
         raise UsageError(f"max_gap must be a finite time > 0 s (got {max_gap:g} s)")
-    raw, header, rows, lines = _read_rows(p)
+    raw, header, rows, lines = _read_rows(Path(path))
     rep = ImportReport(source=src, sha256=hashlib.sha256(raw).hexdigest(), stern_sign=stern_sign)
     rep.rows_read = len(rows)
     if not rows:
         raise InputError(f"{src}: no data rows after the header")
+    lo_hi = _ranges(ranges)
+    used = _match_columns(src, header, column_map, rep)
+    _check_required(src, used, depth, rep)
+    rows, lines = _drop_ragged(src, header, rows, lines, drop_invalid, rep)
+    cols = list(zip(*rows, strict=True))
+    values, text_bad = _convert(cols, used)
+    values, line_no = _drop_invalid_values(src, cols, used, values, text_bad, np.asarray(lines),
+                                           lo_hi, drop_invalid, rep)
+    values, line_no = _increasing_time(src, used["t"][2], values, line_no, drop_invalid, rep)
+    t = values["t"]
+    rep.dropped = {k: v for k, v in rep.dropped.items() if v}
+    rep.rows_kept = len(t)
+    _check_gaps(src, used["t"][2], t, line_no, max_gap)
+    _fill_optional(values, t, used, lo_hi, rep)
+    traj = _build(values, t, depth, stern_sign, rep, used)
+    return traj, rep
 
+
+def _ranges(ranges: dict[str, tuple[float, float]] | None) -> dict[str, tuple[float, float]]:
+    """Quantity -> valid (lo, hi) in SI: the table's, with ``ranges`` replacing some."""
     lo_hi = {k: (q.lo, q.hi) for k, q in QUANTITIES.items()}
     for name, (lo, hi) in (ranges or {}).items():
         q, sfx = parse_target(name, "--range")
@@ -338,10 +363,14 @@ def read_trial_csv(
         if not lo < hi:
             raise UsageError(f"--range {name}: lower bound must be below the upper ({lo} >= {hi})")
         lo_hi[q.key] = (lo * f, hi * f)
+    return lo_hi
 
-    # --- match columns: quantity -> (index, factor, column name)
+
+def _match_columns(src: str, header: list[str], column_map: dict[str, str] | None,
+                   rep: ImportReport) -> dict[str, Column]:
+    """Quantity -> its column, by name and then by ``column_map``; the other columns are
+    listed in ``rep.ignored``. Two columns giving one quantity is an ``InputError``."""
     lower = [h.lower() for h in header]
-    used: dict[str, tuple[int, float, str]] = {}
     by_name: dict[str, list[tuple[int, str]]] = {}
     for i, h in enumerate(header):
         m = match_name(h)
@@ -363,6 +392,7 @@ def read_trial_csv(
             if j != i:
                 rep.ignored[header[j]] = f"superseded by --map {target}={column}"
         by_name[q.key] = [(i, sfx)]
+    used: dict[str, Column] = {}
     for key, found in by_name.items():
         if len(found) > 1:
             names = " and ".join(header[i] for i, _ in found)
@@ -374,7 +404,13 @@ def read_trial_csv(
     for i, h in enumerate(header):
         if i not in mapped_cols and h not in rep.ignored:
             rep.ignored[h] = "not a uuvgen quantity"
+    return used
 
+
+def _check_required(src: str, used: dict[str, Column], depth: float | None,
+                    rep: ImportReport) -> None:
+    """Every required quantity has a column (depth: or an assumed ``depth``, not both);
+    records the columns used in ``rep.columns``."""
     if "depth" in used and depth is not None:
         raise UsageError(f"--depth: {src} has a depth column ({used['depth'][2]}); "
                          "--depth is for logs without one")
@@ -387,60 +423,59 @@ def read_trial_csv(
         raise InputError(f"{src}: missing required column {q.canonical}{hint}")
     rep.columns = {k: v[2] for k, v in used.items()}
 
-    # --- rows with the wrong number of fields
+
+def _drop_ragged(src: str, header: list[str], rows: list[list[str]], lines: list[int],
+                 drop_invalid: bool, rep: ImportReport) -> tuple[list[list[str]], list[int]]:
+    """The rows with as many fields as the header (another row is an ``InputError``, or
+    dropped and counted with ``drop_invalid``), and their line numbers."""
     n_fields = len(header)
     lens = np.fromiter((len(r) for r in rows), dtype=np.int64, count=len(rows))
     bad_len = lens != n_fields
-    if bad_len.any():
-        k = int(np.argmax(bad_len))
-        if not drop_invalid:
-            raise InputError(f"{src}: row {lines[k]}: {lens[k]} fields, the header has {n_fields}")
-        rep.dropped["wrong number of fields"] = int(bad_len.sum())
-        rows = [r for r, b in zip(rows, bad_len, strict=True) if not b]
-        lines = [ln for ln, b in zip(lines, bad_len, strict=True) if not b]
-        if not rows:
-            raise InputError(f"{src}: no row has the header's {n_fields} fields")
-    line_no = np.asarray(lines)
-    cols = list(zip(*rows, strict=True))
+    if not bad_len.any():
+        return rows, lines
+    k = int(np.argmax(bad_len))
+    if not drop_invalid:
+        raise InputError(f"{src}: row {lines[k]}: {lens[k]} fields, the header has {n_fields}")
+    rep.dropped["wrong number of fields"] = int(bad_len.sum())
+    rows = [r for r, b in zip(rows, bad_len, strict=True) if not b]
+    lines = [ln for ln, b in zip(lines, bad_len, strict=True) if not b]
+    if not rows:
+        raise InputError(f"{src}: no row has the header's {n_fields} fields")
+    return rows, lines
 
-    # --- convert used columns to SI floats
+
+def _convert(cols: list[tuple[str, ...]], used: dict[str, Column]
+             ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Quantity -> its column as SI floats (empty and text -> NaN), and -> the mask of text."""
     values: dict[str, np.ndarray] = {}
     text_bad: dict[str, np.ndarray] = {}
     for key, (i, factor, _name) in used.items():
         v, bad = _to_float(cols[i])
         values[key] = v * factor if factor != 1.0 else v
         text_bad[key] = bad
+    return values, text_bad
 
-    # --- required columns: invalid values
-    n = len(rows)
-    invalid = np.zeros(n, dtype=bool)
+
+def _drop_invalid_values(src: str, cols: list[tuple[str, ...]], used: dict[str, Column],
+                         values: dict[str, np.ndarray], text_bad: dict[str, np.ndarray],
+                         line_no: np.ndarray, lo_hi: dict[str, tuple[float, float]],
+                         drop_invalid: bool, rep: ImportReport) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """The rows whose required values are numbers in range, and their line numbers.
+
+    An invalid value, or text in an optional column, is an ``InputError`` naming the first
+    such row; with ``drop_invalid`` the row is dropped and counted by reason (text in an
+    optional column is left as NaN, to be filled)."""
+    invalid = np.zeros(len(line_no), dtype=bool)
     problems: list[tuple[int, str]] = []       # (first bad row index, message)
     for key in REQUIRED:
         if key not in used:
             continue
-        q, col = QUANTITIES[key], used[key][2]
-        v, bad = values[key], text_bad[key]
-        lo, hi = lo_hi[key]
-        with np.errstate(invalid="ignore"):
-            missing = ~bad & ~np.isfinite(v)
-            out = np.isfinite(v) & ((v < lo) | (v > hi))
-        for mask, why in ((bad, "not a number"), (missing, "missing value"),
-                          (out, f"outside {_range_text(q, lo, hi)}")):
-            if mask.any():
-                k = int(np.argmax(mask))
-                if why == "not a number":
-                    msg = f"expected a number, got {cols[used[key][0]][k].strip()!r}"
-                elif why == "missing value":
-                    got = cols[used[key][0]][k].strip()
-                    msg = f"missing value ({got!r})" if got else "missing value (empty)"
-                else:
-                    shown = v[k] / used[key][1]
-                    msg = f"{_fmt(shown)} is {why}"
-                problems.append((k, f"column {col}: {msg}"))
-                rep.dropped[f"{col}: {why}"] = int(mask.sum())
-                invalid |= mask
-    # optional columns: text is an error unless dropping
-    for key, bad in text_bad.items():
+        for k, msg, why, mask in _required_problems(key, cols, used[key], values[key],
+                                                    text_bad[key], lo_hi[key]):
+            problems.append((k, msg))
+            rep.dropped[f"{used[key][2]}: {why}"] = int(mask.sum())
+            invalid |= mask
+    for key, bad in text_bad.items():           # optional columns: text is an error unless dropping
         if QUANTITIES[key].required or not bad.any():
             continue
         k = int(np.argmax(bad))
@@ -457,54 +492,56 @@ def read_trial_csv(
         line_no = line_no[keep]
     if len(line_no) < 2:
         raise InputError(f"{src}: fewer than 2 valid rows remain")
+    return values, line_no
 
-    # --- time must increase
+
+def _required_problems(key: str, cols: list[tuple[str, ...]], column: Column, v: np.ndarray,
+                       bad: np.ndarray, lo_hi: tuple[float, float]
+                       ) -> list[tuple[int, str, str, np.ndarray]]:
+    """The problems of a required column, as (first bad row index, message, reason, mask):
+    text, a missing value (empty, NaN, inf), a value outside its range."""
+    q, (i, factor, col) = QUANTITIES[key], column
+    lo, hi = lo_hi
+    with np.errstate(invalid="ignore"):
+        missing = ~bad & ~np.isfinite(v)
+        out = np.isfinite(v) & ((v < lo) | (v > hi))
+    found = []
+    for mask, why in ((bad, "not a number"), (missing, "missing value"),
+                      (out, f"outside {_range_text(q, lo, hi)}")):
+        if mask.any():
+            k = int(np.argmax(mask))
+            if why == "not a number":
+                msg = f"expected a number, got {cols[i][k].strip()!r}"
+            elif why == "missing value":
+                got = cols[i][k].strip()
+                msg = f"missing value ({got!r})" if got else "missing value (empty)"
+            else:
+                msg = f"{_fmt(v[k] / factor)} is {why}"
+            found.append((k, f"column {col}: {msg}", why, mask))
+    return found
+
+
+def _increasing_time(src: str, col: str, values: dict[str, np.ndarray], line_no: np.ndarray,
+                     drop_invalid: bool, rep: ImportReport) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """The rows whose time exceeds every earlier one, and their line numbers. A time that
+    repeats or goes backwards is an ``InputError``, or dropped and counted with ``drop_invalid``."""
     t = values["t"]
     dt = np.diff(t)
-    if (dt <= 0).any():
-        col = used["t"][2]
-        if not drop_invalid:
-            k = int(np.argmax(dt <= 0)) + 1
-            how = "repeats" if dt[k - 1] == 0 else "goes backwards"
-            raise InputError(f"{src}: row {line_no[k]}, column {col}: time {how} "
-                             f"({_fmt(t[k])} s after {_fmt(t[k - 1])} s at row {line_no[k - 1]})")
-        prior_max = np.maximum.accumulate(np.concatenate([[-np.inf], t[:-1]]))
-        keep = t > prior_max
-        rep.dropped[f"{col}: time does not increase"] = int((~keep).sum())
-        values = {k: v[keep] for k, v in values.items()}
-        line_no = line_no[keep]
-        t = values["t"]
-        if len(t) < 2:
-            raise InputError(f"{src}: fewer than 2 valid rows remain")
-    rep.dropped = {k: v for k, v in rep.dropped.items() if v}
-    rep.rows_kept = len(t)
-    _check_gaps(src, used["t"][2], t, line_no, max_gap)
-
-    # --- optional columns: fill empties, count glitches, drop all-empty ones
-    for key in list(values):
-        q = QUANTITIES[key]
-        if q.required:
-            continue
-        col = used[key][2]
-        v = values[key]
-        ok = np.isfinite(v)
-        if not ok.any():
-            del values[key]
-            del rep.columns[key]
-            rep.ignored[col] = "no values"
-            rep.filled.pop(col, None)
-            continue
-        if not ok.all():
-            rep.filled[col] = int((~ok).sum())
-            values[key] = v = np.interp(t, t[ok], v[ok])
-        lo, hi = lo_hi[key]
-        n_out = int(((v < lo) | (v > hi)).sum())
-        if n_out:
-            rep.glitches[col] = n_out
-    rep.filled = {k: v for k, v in rep.filled.items() if v}
-
-    traj = _build(values, t, depth, stern_sign, rep, used)
-    return traj, rep
+    if not (dt <= 0).any():
+        return values, line_no
+    if not drop_invalid:
+        k = int(np.argmax(dt <= 0)) + 1
+        how = "repeats" if dt[k - 1] == 0 else "goes backwards"
+        raise InputError(f"{src}: row {line_no[k]}, column {col}: time {how} "
+                         f"({_fmt(t[k])} s after {_fmt(t[k - 1])} s at row {line_no[k - 1]})")
+    prior_max = np.maximum.accumulate(np.concatenate([[-np.inf], t[:-1]]))
+    keep = t > prior_max
+    rep.dropped[f"{col}: time does not increase"] = int((~keep).sum())
+    values = {k: v[keep] for k, v in values.items()}
+    line_no = line_no[keep]
+    if len(values["t"]) < 2:
+        raise InputError(f"{src}: fewer than 2 valid rows remain")
+    return values, line_no
 
 
 def _check_gaps(src: str, col: str, t: np.ndarray, line_no: np.ndarray,
@@ -532,6 +569,34 @@ def _check_gaps(src: str, col: str, t: np.ndarray, line_no: np.ndarray,
         + "; a glitched time stamp? (max_gap, --max-gap, accepts larger gaps)")
 
 
+def _fill_optional(values: dict[str, np.ndarray], t: np.ndarray, used: dict[str, Column],
+                   lo_hi: dict[str, tuple[float, float]], rep: ImportReport) -> None:
+    """Optional columns, in place: empty values filled by linear interpolation in time
+    (counted in ``rep.filled``), values out of range counted as glitches (kept), and a
+    column without any value dropped (listed in ``rep.ignored``)."""
+    for key in list(values):
+        q = QUANTITIES[key]
+        if q.required:
+            continue
+        col = used[key][2]
+        v = values[key]
+        ok = np.isfinite(v)
+        if not ok.any():
+            del values[key]
+            del rep.columns[key]
+            rep.ignored[col] = "no values"
+            rep.filled.pop(col, None)
+            continue
+        if not ok.all():
+            rep.filled[col] = int((~ok).sum())
+            values[key] = v = np.interp(t, t[ok], v[ok])
+        lo, hi = lo_hi[key]
+        n_out = int(((v < lo) | (v > hi)).sum())
+        if n_out:
+            rep.glitches[col] = n_out
+    rep.filled = {k: v for k, v in rep.filled.items() if v}
+
+
 # ---------------------------------------------------------------------------- assembly
 
 
@@ -551,10 +616,10 @@ def _sampling(t: np.ndarray) -> dict[str, Any]:
     }
 
 
-def _build(values, t, depth, stern_sign, rep: ImportReport, used) -> Trajectory:
-    from uuvgen.nav.earth import radii
-    from uuvgen.nav.rotation import apply, apply_t, dcm_nb
-
+def _build(values: dict[str, np.ndarray], t: np.ndarray, depth: float | None, stern_sign: int,
+           rep: ImportReport, used: dict[str, Column]) -> Trajectory:
+    """The trajectory of the checked columns (SI): position, attitude, the velocities (logged
+    or derived), the body rates and the commands; every choice goes into ``rep`` and the attrs."""
     n = len(t)
     lat = values["lat"]
     lon = values["lon"]
@@ -567,40 +632,36 @@ def _build(values, t, depth, stern_sign, rep: ImportReport, used) -> Trajectory:
     heading = np.mod(values["heading"], 2 * np.pi)
     heading[heading >= 2 * np.pi] = 0.0
     att = np.column_stack([roll, pitch, heading])
+    vel_n, vel_b = _velocities(values, t, z, att, depth, rep, used)
+    rate_b = _body_rates(values, rep, used)
+    commands = _commands(values, t, stern_sign, rep, used)
+    rep.sampling = _sampling(t)
+    nav = Nav(t=t, lat=lat, lon=lon, depth=z, att=att, vel_n=vel_n, vel_b=vel_b, rate_b=rate_b)
+    return Trajectory(nav=nav, imu=None, commands=commands, attrs=_attrs(rep, stern_sign))
+
+
+def _velocities(values: dict[str, np.ndarray], t: np.ndarray, z: np.ndarray, att: np.ndarray,
+                depth: float | None, rep: ImportReport, used: dict[str, Column]
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """(vel_n, vel_b): both as logged; one logged and the other through the attitude; neither
+    logged, vel_n from lat/lon/depth by central differences and vel_b through the attitude."""
+    from uuvgen.nav.earth import radii
+    from uuvgen.nav.rotation import apply, apply_t, dcm_nb
+
     c = dcm_nb(att)
-
-    def col(key):
-        return used[key][2]
-
     has_b = "u" in values
     has_n = "vn" in values or "ve" in values
     if has_n and not ("vn" in values and "ve" in values):
         have, lack = ("vn", "ve") if "vn" in values else ("ve", "vn")
-        raise InputError(f"{rep.source}: {col(have)} without {QUANTITIES[lack].canonical}: "
+        raise InputError(f"{rep.source}: {used[have][2]} without {QUANTITIES[lack].canonical}: "
                          "NED velocity needs both (or --map one)")
-    vel_b = vel_n = None
-    if has_b:
-        missing = [k for k in ("v", "w") if k not in values]
-        if missing:
-            rep.assumed.append(f"body {', '.join(missing)} = 0 m/s (not logged)")
-        vel_b = np.column_stack([values.get(k, np.zeros(n)) for k in ("u", "v", "w")])
-    elif "v" in values or "w" in values:
-        for k in ("v", "w"):
-            if k in values:
-                rep.ignored[col(k)] = "body velocity without u_mps"
-                del rep.columns[k]
-    if has_n:
-        if "vd" in values:
-            vd = values["vd"]
-        else:
-            vd = np.zeros(n) if depth is not None else np.gradient(z, t)
-            rep.derived.append("vel_n down from the depth series (central differences)"
-                               if depth is None else "vel_n down = 0 m/s (assumed depth)")
-        vel_n = np.column_stack([values["vn"], values["ve"], vd])
+    vel_b = _logged_body_velocity(values, len(t), rep, used)
+    vel_n = _logged_ned_velocity(values, t, z, depth, rep) if has_n else None
     if vel_n is None and vel_b is not None:
         vel_n = apply(c, vel_b)
         rep.derived.append("vel_n from the body velocity and the attitude (C_b^n vel_b)")
     if vel_n is None:
+        lat, lon = values["lat"], values["lon"]
         r_m, r_n = radii(lat)
         h = -z
         vn = np.gradient(lat, t) * (r_m + h)
@@ -614,24 +675,64 @@ def _build(values, t, depth, stern_sign, rep: ImportReport, used) -> Trajectory:
         rep.derived.append("vel_b from vel_n and the attitude (C_n^b vel_n)")
     if has_b and has_n:
         rep.choices.append("both body and NED velocities logged: both kept")
+    return vel_n, vel_b
 
-    rate_b = None
+
+def _logged_body_velocity(values: dict[str, np.ndarray], n: int, rep: ImportReport,
+                          used: dict[str, Column]) -> np.ndarray | None:
+    """The logged body velocity (u, with v and w taken as 0 when not logged), or None
+    without u (then v and w are ignored)."""
+    if "u" in values:
+        missing = [k for k in ("v", "w") if k not in values]
+        if missing:
+            rep.assumed.append(f"body {', '.join(missing)} = 0 m/s (not logged)")
+        return np.column_stack([values.get(k, np.zeros(n)) for k in ("u", "v", "w")])
+    if "v" in values or "w" in values:
+        for k in ("v", "w"):
+            if k in values:
+                rep.ignored[used[k][2]] = "body velocity without u_mps"
+                del rep.columns[k]
+    return None
+
+
+def _logged_ned_velocity(values: dict[str, np.ndarray], t: np.ndarray, z: np.ndarray,
+                         depth: float | None, rep: ImportReport) -> np.ndarray:
+    """The logged NED velocity (vn, ve; vd from the depth series when not logged, 0 with an
+    assumed depth)."""
+    if "vd" in values:
+        vd = values["vd"]
+    else:
+        vd = np.zeros(len(t)) if depth is not None else np.gradient(z, t)
+        rep.derived.append("vel_n down from the depth series (central differences)"
+                           if depth is None else "vel_n down = 0 m/s (assumed depth)")
+    return np.column_stack([values["vn"], values["ve"], vd])
+
+
+def _body_rates(values: dict[str, np.ndarray], rep: ImportReport,
+                used: dict[str, Column]) -> np.ndarray | None:
+    """The body rates (p, q, r), or None unless all three are logged."""
     present = [k for k in ("p", "q", "r") if k in values]
     if len(present) == 3:
-        rate_b = np.column_stack([values[k] for k in ("p", "q", "r")])
-    elif present:
+        return np.column_stack([values[k] for k in ("p", "q", "r")])
+    if present:
         for k in present:
-            rep.ignored[col(k)] = "rate_b needs p, q and r"
+            rep.ignored[used[k][2]] = "rate_b needs p, q and r"
             del rep.columns[k]
-        rep.choices.append(f"rate_b not stored: only {', '.join(col(k) for k in present)} logged")
+        rep.choices.append(f"rate_b not stored: only {', '.join(used[k][2] for k in present)} logged")
+    return None
 
+
+def _commands(values: dict[str, np.ndarray], t: np.ndarray, stern_sign: int, rep: ImportReport,
+              used: dict[str, Column]) -> Commands | None:
+    """Rudder and stern (the deflection where logged, else the command; stern sign applied)
+    and the speed command, or None when none is logged."""
     cmds: dict[str, np.ndarray] = {}
     for name in ("rudder", "stern"):
         meas, cmd = name in values, f"{name}_cmd" in values
         if meas and cmd:
-            rep.choices.append(f"{name}: deflection {col(name)} used, command "
-                               f"{col(name + '_cmd')} ignored")
-            rep.ignored[col(name + "_cmd")] = f"{name} deflection {col(name)} used instead"
+            rep.choices.append(f"{name}: deflection {used[name][2]} used, command "
+                               f"{used[name + '_cmd'][2]} ignored")
+            rep.ignored[used[name + "_cmd"][2]] = f"{name} deflection {used[name][2]} used instead"
             del rep.columns[name + "_cmd"]
         if meas or cmd:
             cmds[name] = values[name] if meas else values[f"{name}_cmd"]
@@ -640,11 +741,12 @@ def _build(values, t, depth, stern_sign, rep: ImportReport, used) -> Trajectory:
         rep.choices.append("stern plane sign flipped (--stern-sign -1): positive = nose up")
     if "speed_cmd" in values:
         cmds["speed"] = values["speed_cmd"]
-    commands = Commands(t=t.copy(), **cmds) if cmds else None
+    return Commands(t=t.copy(), **cmds) if cmds else None
 
-    rep.sampling = _sampling(t)
-    nav = Nav(t=t, lat=lat, lon=lon, depth=z, att=att, vel_n=vel_n, vel_b=vel_b, rate_b=rate_b)
-    attrs = {
+
+def _attrs(rep: ImportReport, stern_sign: int) -> dict[str, Any]:
+    """The trajectory's attrs: the source, the sampling, and the report's choices."""
+    return {
         "source_file": Path(rep.source).name,
         "source_sha256": rep.sha256,
         "source_columns": json.dumps(rep.columns),
@@ -657,4 +759,3 @@ def _build(values, t, depth, stern_sign, rep: ImportReport, used) -> Trajectory:
         "stern_sign": stern_sign,
         "import_report": json.dumps(rep.to_dict()),
     }
-    return Trajectory(nav=nav, imu=None, commands=commands, attrs=attrs)
