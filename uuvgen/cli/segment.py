@@ -77,8 +77,9 @@ def register(app: typer.Typer) -> None:
         commands: bool = O(False, "--commands", help="Plan rudder/stern from the trial's logged "
                            "commands instead of yaw-rate/pitch targets."),
         vehicle: Path | None = O(None, "--vehicle", help="With --plan: re-estimate the plan's "
-                                 "yaw-rate and pitch targets so this vehicle's own response "
-                                 "reproduces the trial (lag compensation; see docs/guide/identify.md)."),
+                                 "speed settings, yaw-rate and pitch targets so this vehicle's "
+                                 "own response reproduces the trial (lag compensation; see "
+                                 "docs/guide/identify.md)."),
         plot: Path | None = O(None, "--plot", help="Draw Figures 4 and 5 (speed with change "
                               "points; projections coloured by segment) to this image."),
         force: bool = O(False, "--force", help="Overwrite existing outputs."),
