@@ -15,7 +15,7 @@ import pytest
 from helpers.fuzz import campaign as c
 from helpers.fuzz import harness as h
 
-GATED = (*h.ACCEPTANCE, "bad_json", "harness_error")
+GATED = (*h.ACCEPTANCE, "bad_json", "harness_error", "out_of_memory")
 QUICK_SEED, QUICK_CASES, QUICK_CHUNK = 0, 160, 20
 SLOW_SEED, SLOW_CASES, SLOW_CHUNK = 1, 2000, 50
 

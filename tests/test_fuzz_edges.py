@@ -435,7 +435,7 @@ def test_signal_during_generate_leaves_no_part(tmp_path, fuzz_assets, signum, ex
     case = h.Case("sig", "signal", signal.Signals(signum).name, child.argv, outputs=[])
     v = h.judge(case, out, d, before)
     assert not out.hung, _explain(v)
-    ok_codes = {130, 128 + signum}
+    ok_codes = {128 + signum}
     assert out.rc in ok_codes or out.signal == signum, _explain(v)
     assert h.TRACEBACK not in out.stderr, _explain(v)
     assert len(out.err_lines) <= 1, _explain(v)
@@ -624,7 +624,7 @@ def test_full_disk_is_one_line_and_leaves_nothing(small_disk, fuzz_assets, label
         shutil.copy2(fuzz_assets.root / "run.h5", mnt / "existing.h5")
     _fill(mnt, _free(needs))
     v = _run(d, argv, outputs=[], timeout=60)
-    assert_refused(v, codes=frozenset({2, 3}))
+    assert_refused(v, codes=frozenset({5}))  # 5: the system refused or ran out
 
 
 # --------------------------------------------------------------------------- a standalone click
@@ -754,4 +754,4 @@ def test_full_disk_in_a_real_process(small_disk, fuzz_assets, label):
     out = h.Outcome(argv, r.returncode if r.returncode >= 0 else None, -r.returncode if r.returncode < 0 else None,
                     False, 0.0, r.stdout, r.stderr)
     v = h.judge(h.Case("disk", "disk", label, argv, outputs=[]), out, d, before)
-    assert_refused(v, codes=frozenset({2, 3}))
+    assert_refused(v, codes=frozenset({5}))  # 5: the system refused or ran out

@@ -33,11 +33,12 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-# The documented exit codes (README, "Exit codes"): 0 success, 2 usage/configuration/input,
-# 3 unreadable or foreign HDF5, 4 evaluate --fail-below, 130 interrupted. SIGTERM and SIGHUP
-# may also end as 128 + signum. Exit 1 is a defect (an unmapped error).
+# The documented exit codes (docs/reliability.md, "Exit codes"): 0 success, 2 usage,
+# configuration or input, 3 unreadable or invalid HDF5, 4 evaluate --fail-below (never asked
+# for here), 5 the system refused or ran out (full disk, read-only, ...), 128 + signum for
+# SIGHUP 129, SIGINT 130, SIGPIPE 141, SIGTERM 143. Exit 1 is a defect (an internal error).
 CLEAN_FAILURE = frozenset({2, 3})
-DOCUMENTED = frozenset({0, 2, 3, 130})
+DOCUMENTED = frozenset({0, 2, 3, 5, 129, 130, 141, 143})
 
 TRACEBACK = "Traceback (most recent call last)"
 HARNESS_ERROR = 121  # a child that could not even start the case
@@ -55,6 +56,7 @@ CLASSES = (
     "noisy_success",      # exit 0 with warnings on stderr
     "long_error_line",    # an error line over MAX_LINE characters (an echoed 30 kB value)
     "harness_error",      # the case could not be built (a bug of the fuzzer, not of uuvgen)
+    "out_of_memory",      # exit 5 for memory: a small input made it allocate GiBs (RLIMIT_AS)
 )
 ACCEPTANCE = CLASSES[:7]
 DEFAULT_TIMEOUT = 20.0  # s, the review's limit; a clean case takes well under 2 s
@@ -404,6 +406,8 @@ def judge(case: Case, out: Outcome, cwd: Path, before: dict[str, str]) -> Verdic
             failures.append("undocumented_exit")
         if out.rc not in (0, None) and not tb and len(lines) > 1:
             failures.append("multi_line_error")
+        if out.rc == 5 and any("memory" in ln.lower() for ln in lines):
+            failures.append("out_of_memory")
         if out.rc == 0 and any("Warning" in ln for ln in lines):
             failures.append("noisy_success")
         if out.rc not in (0, None) and any(len(ln) > MAX_LINE for ln in lines):
