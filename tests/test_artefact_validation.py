@@ -225,6 +225,17 @@ def test_evaluation_errors_of_wrong_length(tmp_path, cli):
     assert code == 3 and "/errors/depth has 5 rows, expected 11 (as /reference/t)" in err
 
 
+def test_evaluation_errors_need_their_units(tmp_path, cli):
+    """An errors dataset rewritten without its units (the fuzz campaign's seed 0 case 427):
+    every reader needs the units, so it is a contract breach (exit 3), not a KeyError."""
+    p = _evaluation(tmp_path)
+    with h5py.File(p, "r+") as f:
+        del f["errors/depth"].attrs["units"]
+    code, _, err = cli("plot", p, "-o", tmp_path / "e.png", "-q")
+    assert code == 3 and "/errors/depth has no units attribute" in err
+    assert not (tmp_path / "e.png").exists()
+
+
 @pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no FIFOs on this platform")
 def test_fifo_and_devices_are_refused_not_read(tmp_path):
     fifo = tmp_path / "x.h5"

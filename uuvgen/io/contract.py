@@ -270,6 +270,8 @@ def _evaluation(f: Any) -> list[str]:
         out += _dataset_problems(e[ds], f"/errors/{ds}", length=n,
                                  columns=ncand if ncand is not None else 0,
                                  axis="/reference/t")[0]
+        if hasattr(e[ds], "attrs") and _text(e[ds].attrs.get("units")) is None:
+            out.append(f"/errors/{ds} has no units attribute")
     try:
         summary = json.loads(_text(f.attrs.get("summary")) or "")
         thresholds = json.loads(_text(f.attrs.get("thresholds")) or "")
