@@ -47,6 +47,7 @@ NAV_DATASETS: dict[str, tuple[str, tuple[str, ...] | None, str | None]] = {
     "vel_n": ("m/s", NED_COLUMNS, "n"),
     "vel_b": ("m/s", VEL_B_COLUMNS, "b"),
     "rate_b": ("rad/s", RATE_B_COLUMNS, "b (omega_nb^b)"),
+    "current_n": ("m/s", NED_COLUMNS, "n (ocean current over ground)"),
 }
 IMU_DATASETS: dict[str, tuple[str, tuple[str, ...] | None, str | None]] = {
     "t": ("s", None, None),
@@ -205,7 +206,9 @@ class Nav:
 
     ``att`` is (roll, pitch, heading) in rad, heading in [0, 2 pi); ``vel_n`` is NED m/s;
     ``vel_b`` body (u, v, w) m/s and ``rate_b`` omega_nb^b (p, q, r) rad/s, either may be
-    absent for an imported log.
+    absent for an imported log. ``vel_n`` is over ground; ``vel_b`` through the water; the
+    ocean current ``current_n`` (NED m/s, present when the mission gives one) is the
+    difference, ``vel_n = C_b^n vel_b + current_n``.
     """
 
     t: np.ndarray
@@ -216,6 +219,7 @@ class Nav:
     vel_n: np.ndarray
     vel_b: np.ndarray | None = None
     rate_b: np.ndarray | None = None
+    current_n: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.t)

@@ -277,6 +277,19 @@ def _commands(table, t0: float) -> Commands:
                     yaw_rate=table.yaw_rate, pitch=table.pitch)
 
 
+def current_vector(mission) -> tuple[float, float, float] | None:
+    """The mission's steady current as a NED vector (m/s), or None when it gives none."""
+    if mission.current is None:
+        return None
+    north, east = mission.current.n_e
+    return (north, east, 0.0)
+
+
+def _current_rows(mission, n: int) -> np.ndarray | None:
+    c = current_vector(mission)
+    return None if c is None else np.tile(np.asarray(c, float), (n, 1))
+
+
 def _synthesize(inputs: Inputs, model: str, transition_s, progress, sink=None):
     from uuvgen.nav.synthesis import synthesize
 
@@ -285,7 +298,7 @@ def _synthesize(inputs: Inputs, model: str, transition_s, progress, sink=None):
         motion, table = build_motion(inputs, model, transition_s)
         s = synthesize(motion, mission.start.lat, mission.start.lon, mission.start.depth,
                        mission.rate, mission.duration, mission.gravity, earth.G_PAPER,
-                       progress=progress, sink=sink)
+                       progress=progress, sink=sink, current_n=current_vector(mission))
     except (OverflowError, FloatingPointError, ZeroDivisionError) as exc:
         raise ConfigError(f"{shown_path(inputs.vehicle_path)} with "
                           f"{shown_path(inputs.mission_path)}: the model overflows "
@@ -312,7 +325,7 @@ def generate(inputs: Inputs, model: str = "laav", transition_s: float | None = N
     vel_b[:, 0] = s.speed
     t = s.t + mission.start.time
     nav = Nav(t=t, lat=s.lat, lon=s.lon, depth=s.depth, att=s.att, vel_n=s.vel_n,
-              vel_b=vel_b, rate_b=s.rate_b)
+              vel_b=vel_b, rate_b=s.rate_b, current_n=_current_rows(mission, len(t)))
     imu = ImuData(t=t[1:], gyro=dtheta / dt, accel=dv / dt, gyro_true=s.dtheta / dt,
                   accel_true=s.dv / dt, dtheta=dtheta, dv=dv, dtheta_true=s.dtheta,
                   dv_true=s.dv)
@@ -348,6 +361,9 @@ def generate_to_file(inputs: Inputs, path, model: str = "laav",
         finite.check("positions", s.lat, s.lon, s.depth)
         t = s.t + mission.start.time
         out.write_positions(t, s.lat, s.lon, s.depth)
+        current = _current_rows(mission, len(t))
+        if current is not None:
+            out.write_current(current)
         dtheta, dv = apply_imu_errors(s.dtheta, s.dv, dt, inputs.imu, mission.seed)
         finite.check_imu((s.dtheta, s.dv), (dtheta, dv))
         out.write_imu(t[1:], dt, dtheta, dv, s.dtheta, s.dv)

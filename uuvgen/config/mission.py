@@ -99,6 +99,47 @@ class Segment(Model):
         return self
 
 
+class Current(Model):
+    """A uniform, steady ocean current: the speed and the direction it sets towards
+    (clockwise from north), or its north/east components. The LAAV channels describe the
+    motion through the water; the velocity over ground adds this current."""
+
+    speed: Speed | None = None
+    towards: Angle | None = None
+    north: Speed | None = None
+    east: Speed | None = None
+
+    @model_validator(mode="after")
+    def _form(self):
+        polar = self.speed is not None or self.towards is not None
+        cartesian = self.north is not None or self.east is not None
+        if polar and cartesian:
+            raise ValueError("give speed and towards, or north and east, not both")
+        if polar and (self.speed is None or self.towards is None):
+            raise ValueError("give both speed and towards")
+        if not polar and not cartesian:
+            raise ValueError("give speed and towards, or north and east")
+        if self.speed is not None and self.speed < 0:
+            raise ValueError(f"speed must be >= 0 m/s (got {self.speed:g} m/s)")
+        for field in ("speed", "north", "east"):
+            value = getattr(self, field)
+            if value is not None:
+                _within(field, value, MAX_CURRENT_MPS, "m/s", 1.0)
+        if self.towards is not None:
+            _within("towards", self.towards, math.radians(720.0), "deg", math.radians(1.0))
+        return self
+
+    @property
+    def n_e(self) -> tuple[float, float]:
+        """(north, east) components, m/s."""
+        if self.speed is not None and self.towards is not None:
+            return self.speed * math.cos(self.towards), self.speed * math.sin(self.towards)
+        return float(self.north or 0.0), float(self.east or 0.0)
+
+
+MAX_CURRENT_MPS = 20.0     # an ocean current (the fastest tidal races run at ~8 m/s)
+
+
 class Mission(Model):
     schema_version: Literal[1]
     name: Name
@@ -108,6 +149,7 @@ class Mission(Model):
     seed: int = Field(0, ge=0, lt=2**63, description="noise seed, 0 <= seed < 2**63")
     gravity: Literal["constant", "wgs84"] = "constant"
     start: Start
+    current: Current | None = None
     segments: list[Segment] = Field(min_length=1)
 
     @model_validator(mode="after")

@@ -395,6 +395,10 @@ class TrajectoryStream:
                 ds[i:i + CHUNK_ROWS * 8] = inc[i:i + CHUNK_ROWS * 8] / dt
             _flush(ds)
 
+    def write_current(self, current_n) -> None:
+        """The ocean current at every truth sample (only written when the mission gives one)."""
+        write_dataset(self.nav, "current_n", current_n, *NAV_DATASETS["current_n"])
+
     def write_commands(self, commands: Commands) -> None:
         _write_group(self.f, "commands", commands, COMMAND_DATASETS)
 

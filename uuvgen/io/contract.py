@@ -23,7 +23,7 @@ from uuvgen.data import COMMAND_DATASETS, IMU_DATASETS, NAV_DATASETS
 # (N,), an integer C for (N, C), 0 for (N, any).
 _Cols = dict[str, int | None]
 _TRAJECTORY_GROUPS: dict[str, tuple[tuple[str, ...], tuple[str, ...], _Cols]] = {
-    "nav": (("t", "lat", "lon", "depth", "att", "vel_n"), ("vel_b", "rate_b"),
+    "nav": (("t", "lat", "lon", "depth", "att", "vel_n"), ("vel_b", "rate_b", "current_n"),
             {k: (len(cols) if cols else None) for k, (_, cols, _) in NAV_DATASETS.items()}),
     "imu": (tuple(IMU_DATASETS), (),
             {k: (len(cols) if cols else None) for k, (_, cols, _) in IMU_DATASETS.items()}),

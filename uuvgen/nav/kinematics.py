@@ -5,7 +5,7 @@ vehicle moves along its body x axis, V^b = [u, 0, 0], so
 
     V^n = C_b^n [u, 0, 0]^T = u [cos(theta) cos(psi), cos(theta) sin(psi), -sin(theta)]
 
-and the body rates follow from the Euler rates by the exact ZYX relation (Eq. 13, not its
+(through the water; a steady current adds to it, ``over_ground``), and the body rates follow from the Euler rates by the exact ZYX relation (Eq. 13, not its
 small-angle form Eq. 14):
 
     p = phi' - psi' sin(theta)
@@ -72,3 +72,14 @@ def body_kinematics(m: MotionSample) -> BodyKinematics:
         -du * sp - u * cp * m.dpitch,
     )
     return BodyKinematics(c, rate, vel, dvel)
+
+
+def over_ground(kin: BodyKinematics, current_n: tuple[float, float, float] | None) -> BodyKinematics:
+    """``kin`` with a uniform, steady current ``current_n`` (NED, m/s) added to V^n: the
+    velocity over ground is C_b^n V^b + current. A steady current has no time derivative, so
+    dV^n/dt is unchanged (it adds no specific force, only Coriolis and transport-rate terms
+    through V^n). ``None``: no current, ``kin`` itself."""
+    if current_n is None:
+        return kin
+    vel = tuple(v + c for v, c in zip(kin.vel_n, current_n, strict=True))
+    return BodyKinematics(kin.c, kin.rate_nb_b, vel, kin.dvel_n)

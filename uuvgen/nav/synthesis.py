@@ -6,7 +6,8 @@ n-point Gauss-Lobatto quadrature of the smooth functions of time (n from
 ``quadrature_nodes``: 3, i.e. Simpson's rule, at 100 Hz for the paper's vehicle; more at
 low rates). Lobatto rules include the interval ends, so the truth samples are quadrature
 nodes shared by neighbouring intervals. Position comes from the same quadrature of V^n
-(Eq. 48-49):
+(Eq. 48-49), V^n being the velocity over ground (through the water plus a steady current
+when the mission gives one; a constant adds exactly c t to the integral):
 
     depth_k = depth_{k-1} + int v_D dt
     lat_k   = lat_{k-1} + int v_N dt / (R_M + h)
@@ -38,7 +39,7 @@ import numpy as np
 
 from uuvgen.nav import earth
 from uuvgen.nav.imu import earth_terms, ideal_imu
-from uuvgen.nav.kinematics import BodyKinematics, body_kinematics
+from uuvgen.nav.kinematics import BodyKinematics, body_kinematics, over_ground
 from uuvgen.nav.motion import Motion, MotionSample
 
 BLOCK = 1 << 15  # intervals per block (a few MB of temporaries per array)
@@ -134,8 +135,11 @@ def grid_breakpoints(motion: Motion, dt: float, m_intervals: int) -> np.ndarray 
 def synthesize(motion: Motion, lat0: float, lon0: float, depth0: float, rate_hz: float, duration_s: float,
                gravity_model: str = "constant", gravity_constant: float = earth.G_PAPER,
                nodes: int | None = None, progress: Progress | None = None,
-               sink: Sink | None = None) -> Synthesis:
-    """Evaluate ``motion`` on the grid and integrate exact IMU increments over each interval."""
+               sink: Sink | None = None,
+               current_n: tuple[float, float, float] | None = None) -> Synthesis:
+    """Evaluate ``motion`` on the grid and integrate exact IMU increments over each interval.
+    ``current_n``: a uniform steady current (NED, m/s) added to the velocity over ground
+    (``kinematics.over_ground``); None for none."""
     dt = 1.0 / rate_hz
     m_intervals = int(np.floor(duration_s * rate_hz + 1e-9))
     if m_intervals < 1:
@@ -144,7 +148,7 @@ def synthesize(motion: Motion, lat0: float, lon0: float, depth0: float, rate_hz:
         breaks = grid_breakpoints(motion, dt, m_intervals)
         if breaks is not None and GRID_RULE_C * (dt * motion.bandwidth_rad_s) ** 4 < TOLERANCE:
             return _synthesize_on_grid(motion, lat0, lon0, depth0, dt, m_intervals, breaks,
-                                       gravity_model, gravity_constant, progress, sink)
+                                       gravity_model, gravity_constant, progress, sink, current_n)
         nodes = quadrature_nodes(dt, motion.bandwidth_rad_s)
     t = np.arange(m_intervals + 1) * dt
     bp = np.asarray(motion.breakpoints, dtype=float) / dt
@@ -167,7 +171,7 @@ def synthesize(motion: Motion, lat0: float, lon0: float, depth0: float, rate_hz:
         for j, fj in enumerate(inner, start=1):
             times[j::step] = grid_t[:-1] + fj * dt
         m = motion.evaluate(times)
-        kin = body_kinematics(m)
+        kin = over_ground(body_kinematics(m), current_n)
         g = slice(k0, k1 + 1)
         _emit(out, g, m, kin, slice(None, None, step), sink)
         v_int = [_quadrature(v, weights, step, nb) for v in kin.vel_n]   # int V^n dt
@@ -187,7 +191,8 @@ def synthesize(motion: Motion, lat0: float, lon0: float, depth0: float, rate_hz:
         if not motion.continuous_rates:  # the last node of an interval ending at a breakpoint
             ends = breaks_all[(breaks_all > k0) & (breaks_all <= k1)]
             if len(ends):
-                dw, df = _left_limit_jumps(motion, t, ends, (ends - k0) * step, terms, rate_ib, f_b)
+                dw, df = _left_limit_jumps(motion, t, ends, (ends - k0) * step, terms, rate_ib, f_b,
+                                           current_n)
                 out.dtheta[ends - 1] += weights[-1] * dw
                 out.dv[ends - 1] += weights[-1] * df
         if progress is not None:
@@ -198,7 +203,8 @@ def synthesize(motion: Motion, lat0: float, lon0: float, depth0: float, rate_hz:
 def _synthesize_on_grid(motion: Motion, lat0: float, lon0: float, depth0: float, dt: float,
                         m_intervals: int, breaks: np.ndarray, gravity_model: str,
                         gravity_constant: float, progress: Progress | None,
-                        sink: Sink | None = None) -> Synthesis:
+                        sink: Sink | None = None,
+                        current_n: tuple[float, float, float] | None = None) -> Synthesis:
     """The four-point rule on the samples (module docstring); same outputs as ``synthesize``."""
     n = m_intervals + 1
     t = np.arange(n) * dt
@@ -209,7 +215,7 @@ def _synthesize_on_grid(motion: Motion, lat0: float, lon0: float, depth0: float,
         k1 = min(k0 + BLOCK, m_intervals)
         lo, hi = max(k0 - 3, 0), min(k1 + 3, m_intervals)    # evaluated samples lo..hi
         m = motion.evaluate(t[lo:hi + 1])
-        kin = body_kinematics(m)
+        kin = over_ground(body_kinematics(m), current_n)
         a, b = k0 - lo, k1 - lo + 1                           # local slice of samples k0..k1
         g = slice(k0, k1 + 1)
         _emit(out, g, m, kin, slice(a, b), sink)
@@ -231,7 +237,7 @@ def _synthesize_on_grid(motion: Motion, lat0: float, lon0: float, depth0: float,
             ends = edges[1:][(edges[1:] >= lo) & (edges[1:] <= hi)]  # breakpoints and the end
             if len(ends):
                 local = ends - lo
-                dw, df = _left_limit_jumps(motion, t, ends, local, terms, rate_ib, f_b)
+                dw, df = _left_limit_jumps(motion, t, ends, local, terms, rate_ib, f_b, current_n)
                 _correct_stencils(out.dtheta[k0:k1], rule, dict(zip(local.tolist(), dw, strict=True)), dt)
                 _correct_stencils(out.dv[k0:k1], rule, dict(zip(local.tolist(), df, strict=True)), dt)
         if progress is not None:
@@ -277,11 +283,13 @@ def _apply_stencils(values: np.ndarray, rule: Rule, dt: float) -> np.ndarray:
 
 
 def _left_limit_jumps(motion: Motion, t: np.ndarray, b: np.ndarray, local: np.ndarray,
-                      terms, rate_ib: np.ndarray, f_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                      terms, rate_ib: np.ndarray, f_b: np.ndarray,
+                      current_n: tuple[float, float, float] | None = None
+                      ) -> tuple[np.ndarray, np.ndarray]:
     """Left minus right limit of omega_ib^b and f^b at breakpoint samples ``b`` (global), held at
     ``local`` in the block's evaluated arrays (only for motions whose rates jump, like the
     PSINS baseline)."""
-    kin = body_kinematics(motion.evaluate(t[b], side="left"))
+    kin = over_ground(body_kinematics(motion.evaluate(t[b], side="left")), current_n)
     w_left, f_left = ideal_imu(kin, tuple(q[local] for q in terms))
     return w_left - rate_ib[local], f_left - f_b[local]
 
