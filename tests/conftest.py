@@ -19,7 +19,7 @@ def make_mission(tmp_path):
     """Write a mission (and optionally a vehicle/IMU) into tmp_path; returns its path."""
 
     def _make(segments, start=None, rate="10 Hz", vehicle=None, imu=None, seed=0, name="m",
-              gravity=None):
+              gravity=None, current=None):
         vpath = write_yaml(tmp_path / f"{name}.vehicle.yaml", vehicle or TABLE2)
         mission = {
             "schema_version": 1,
@@ -33,6 +33,8 @@ def make_mission(tmp_path):
         }
         if gravity:
             mission["gravity"] = gravity
+        if current is not None:
+            mission["current"] = current
         if imu is not None:
             mission["imu"] = str(write_yaml(tmp_path / f"{name}.imu.yaml", imu).name)
         return write_yaml(tmp_path / f"{name}.yaml", mission)
