@@ -5,8 +5,9 @@ vehicle moves along its body x axis, V^b = [u, 0, 0], so
 
     V^n = C_b^n [u, 0, 0]^T = u [cos(theta) cos(psi), cos(theta) sin(psi), -sin(theta)]
 
-(through the water; a steady current adds to it, ``over_ground``), and the body rates follow from the Euler rates by the exact ZYX relation (Eq. 13, not its
-small-angle form Eq. 14):
+(through the water; a steady current adds to it, ``over_ground``), and the body rates
+follow from the Euler rates by the exact ZYX relation (Eq. 13, not its small-angle form
+Eq. 14):
 
     p = phi' - psi' sin(theta)
     q = theta' cos(phi) + psi' sin(phi) cos(theta)
