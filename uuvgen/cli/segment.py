@@ -308,6 +308,12 @@ def _print_summary(result: Any, output: Path | None, plan: Path | None, plot: Pa
         t.add_row("[bold]output[/bold]", str(output))
     if plan is not None:
         t.add_row("[bold]plan[/bold]", f"{plan} ({len(the_plan.mission.segments)} segments)")
+        c = the_plan.current
+        if c is not None:
+            t.add_row("[bold]current[/bold]",
+                      f"north {c.north:+.4f} +- {c.sigma_north:.4f}, east {c.east:+.4f} +- "
+                      f"{c.sigma_east:.4f} m/s ({c.speed:.3f} m/s towards {c.towards_deg:.1f} deg; "
+                      + ("in the plan)" if c.significant else "not significant: not in the plan)"))
     if plot is not None:
         t.add_row("[bold]plot[/bold]", str(plot))
     console().print(t)

@@ -8,7 +8,8 @@ LAAV kinematics (depth rate -u sin theta, no heave) match the vehicle's.
 ``retarget_plan`` instead chooses the targets so that the vehicle's response reproduces
 the trial, in least squares:
 
-* speed: the speed |V^n| and the distance run (its integral), weighted by
+* speed: the speed |V^n| (through the water, x . (V^n - c), when the plan has a
+  current c) and the distance run (its integral), weighted by
   ``weights["speed"]`` and ``weights["distance"]`` (Table 4's 0.2 m/s and 250 m): without
   the distance term a small bias of the settings (0.009 m/s on trial G) becomes tens of
   metres of along-track error over hours;
@@ -32,7 +33,7 @@ measured target. The result is a :class:`uuvgen.segment.plan.Plan` (a validated
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -40,6 +41,7 @@ import numpy as np
 from uuvgen.data import Trajectory, euler_rates
 from uuvgen.errors import InputError
 from uuvgen.model.channel import Dynamics, PiecewiseChannel, State, free_response
+from uuvgen.segment.current import heading_axis
 from uuvgen.segment.plan import Plan, PlanPrecision, plan_document, validated_plan
 from uuvgen.units import RAD2DEG
 
@@ -148,7 +150,7 @@ def retarget_plan(plan: Plan, trajectory: Trajectory, vehicle: Vehicle, *,
             cur = seg.speed
         speeds_l.append(cur)
     speeds = np.asarray(speeds_l)
-    obs = _samples(trajectory, span, max_rate_hz)
+    obs = _samples(trajectory, span, max_rate_hz, plan.mission.current)
     doc = plan_document(plan)
     rows = doc["segments"]
     p = RETARGETED
@@ -170,11 +172,13 @@ def retarget_plan(plan: Plan, trajectory: Trajectory, vehicle: Vehicle, *,
         sol = _fit_pitches(pitch, obs, span, u_model, prior, w, ridge)
         for r, v in zip(rows, sol, strict=True):
             r["pitch"] = f"{v * _DEG:.{p.pitch}f} deg"
-    return validated_plan(doc, RETARGETED, "retargeted plan")
+    return replace(validated_plan(doc, RETARGETED, "retargeted plan"), current=plan.current)
 
 
-def _samples(trajectory: Trajectory, span: _Span, max_rate_hz: float) -> _Samples:
-    """The trial's samples inside the plan's span, decimated to ``max_rate_hz``."""
+def _samples(trajectory: Trajectory, span: _Span, max_rate_hz: float,
+             current: Any = None) -> _Samples:
+    """The trial's samples inside the plan's span, decimated to ``max_rate_hz``. With the
+    plan's ``current`` the speed is through the water, x . (V^n - c) (x the body axis)."""
     nav = trajectory.nav
     t_all = np.asarray(nav.t, float)
     sel = (t_all >= span.starts[0] - 1e-9) & (t_all <= span.end + 1e-9)
@@ -192,9 +196,14 @@ def _samples(trajectory: Trajectory, span: _Span, max_rate_hz: float) -> _Sample
         rate = euler_rates(att, np.asarray(nav.rate_b, float)[idx])[2]
     else:
         rate = np.gradient(psi, t)
+    vel = np.asarray(nav.vel_n, float)[idx]
+    if current is None:
+        speed = np.linalg.norm(vel, axis=1)
+    else:
+        north, east = current.n_e
+        speed = np.sum(heading_axis(att) * (vel - [north, east, 0.0]), axis=1)
     return _Samples(t=t, psi=psi, rate=rate, theta=att[:, 1],
-                    depth=np.asarray(nav.depth, float)[idx],
-                    speed=np.linalg.norm(np.asarray(nav.vel_n, float)[idx], axis=1))
+                    depth=np.asarray(nav.depth, float)[idx], speed=speed)
 
 
 def _fit_speeds(surge: Dynamics, obs: _Samples, span: _Span, prior: np.ndarray,

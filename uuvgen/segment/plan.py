@@ -46,13 +46,14 @@ takes and returns one.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from uuvgen.data import Nav, Trajectory
 from uuvgen.errors import InputError, UsageError
+from uuvgen.segment.current import CurrentEstimate, estimate_current, heading_axis
 from uuvgen.segment.records import SegmentSet
 from uuvgen.units import RAD2DEG
 
@@ -89,6 +90,9 @@ class PlanPrecision:
     trim: bool = True
 
 
+#: Decimals of a plan's current, m/s (0.1 mm/s).
+CURRENT_DECIMALS = 4
+
 #: The precision of a plan measured from a trial (``infer_plan``).
 INFERRED = PlanPrecision()
 
@@ -103,10 +107,13 @@ _START: dict[str, tuple[int, str, Any]] = {
 
 @dataclass(frozen=True)
 class Plan:
-    """A mission plan: the validated ``mission`` and the ``precision`` of its file."""
+    """A mission plan: the validated ``mission`` and the ``precision`` of its file; for an
+    inferred plan, ``current`` is the trial's estimated current (written into the mission
+    only when significant, ``uuvgen.segment.current``)."""
 
     mission: Mission
     precision: PlanPrecision = INFERRED
+    current: CurrentEstimate | None = None
 
     def to_yaml(self, header: str | None = None) -> str:
         return plan_to_yaml(self, header)
@@ -143,6 +150,10 @@ def plan_document(plan: Plan | Mission) -> dict[str, Any]:
                         for k, (d, unit, conv) in _START.items() if k in value.model_fields_set}
         elif key == "segments":
             doc[key] = [_segment_row(seg, fields) for seg in value]
+        elif key == "current":
+            north, east = value.n_e
+            doc[key] = {"north": _fmt(north, CURRENT_DECIMALS, "m/s"),
+                        "east": _fmt(east, CURRENT_DECIMALS, "m/s")}
         else:
             doc[key] = value
     return doc
@@ -193,11 +204,13 @@ def _held(t_cmd: np.ndarray, values: np.ndarray, times: np.ndarray) -> np.ndarra
 
 def infer_plan(segments: SegmentSet, trajectory: Trajectory, *, name: str | None = None,
                commands: bool = False, yaw_targets: str = "mean",
-               pitch_targets: str = "mean", merge_s: float = 0.0) -> Plan:
+               pitch_targets: str = "mean", merge_s: float = 0.0, current: bool = True) -> Plan:
     """The mission plan of ``segments`` (a validated :class:`Plan`, see the module doc).
 
     ``merge_s``: boundaries closer than this to the previous one are dropped (see the
-    module doc); 0 (default) keeps every boundary."""
+    module doc); 0 (default) keeps every boundary. ``current``: estimate the trial's
+    steady current over the plan's span (``uuvgen.segment.current``); a significant one
+    goes into the plan, and the speed settings become speeds through the water."""
     check_targets("yaw_targets", yaw_targets)
     check_targets("pitch_targets", pitch_targets)
     nav = trajectory.nav
@@ -210,24 +223,40 @@ def infer_plan(segments: SegmentSet, trajectory: Trajectory, *, name: str | None
     i_end = cuts[-1]
     keys = ("steady_yaw_rate" if yaw_targets == "steady" else "mean_yaw_rate",
             "steady_pitch" if pitch_targets == "steady" else "mean_pitch")
+    est = _estimate(nav, cuts[0], i_end + 1) if current else None
+    along = None
+    if est is not None and est.significant:   # the current's part along the vehicle's axis
+        along = heading_axis(np.asarray(nav.att, float))[:, :2] @ np.array([est.north, est.east])
     rows = []
     for a, b in zip(cuts[:-1], cuts[1:], strict=True):
         t_b = float(t[b]) if b < i_end else float(segments.window_s[1])
         row: dict[str, Any] = {"duration": _fmt(t_b - float(t[a]), 6, "s")}
         if cmd is not None:
-            row.update(_command_row(segments, cmd, t[a:b], a))
+            row.update(_command_row(segments, cmd, t[a:b], a, along))
         else:
-            row.update(_target_row(segments, a, keys))
+            row.update(_target_row(segments, a, keys, along, b))
         rows.append(row)
     w0, w1 = segments.window_s
-    return validated_plan({
+    doc = {
         "schema_version": SCHEMA_VERSION,
         "name": name or f"{segments.trial} {w0:g}-{w1:g} s (inferred by uuvgen segment)",
         "rate": format_rate(segments.rate_hz),
         "seed": 0,
-        "start": _start(nav, segments.speed[0].start_index),
-        "segments": rows,
-    })
+        "start": _start(nav, segments.speed[0].start_index, along),
+    }
+    if along is not None and est is not None:
+        doc["current"] = {"north": _fmt(est.north, CURRENT_DECIMALS, "m/s"),
+                          "east": _fmt(est.east, CURRENT_DECIMALS, "m/s")}
+    doc["segments"] = rows
+    return replace(validated_plan(doc), current=est)
+
+
+def _estimate(nav: Nav, i0: int, i1: int) -> CurrentEstimate | None:
+    """The current over samples [i0, i1), or None when the track cannot tell it."""
+    try:
+        return estimate_current(nav, i0, i1)
+    except InputError:
+        return None
 
 
 def check_targets(name: str, value: str) -> None:
@@ -252,10 +281,19 @@ def _cuts(segments: SegmentSet, t: np.ndarray, merge_s: float) -> list[int]:
     return cuts
 
 
-def _target_row(segments: SegmentSet, a: int, keys: tuple[str, str]) -> dict[str, str]:
+def _through_water(setting: float, along: np.ndarray | None, a: int, b: int) -> float:
+    """A speed setting measured over ground, less the current's mean part along the
+    vehicle's axis over samples [a, b) (``along``; None: no current)."""
+    if along is None:
+        return setting
+    return setting - float(np.mean(along[a:max(b, a + 1)]))
+
+
+def _target_row(segments: SegmentSet, a: int, keys: tuple[str, str],
+                along: np.ndarray | None = None, b: int = 0) -> dict[str, str]:
     """Speed setting, yaw-rate and pitch targets of the plan segment starting at ``a``."""
     p = INFERRED
-    setting = _segment_at(segments.speed, a).stats["setting"]
+    setting = _through_water(_segment_at(segments.speed, a).stats["setting"], along, a, b)
     return {"speed": _fmt(max(setting, 0.0), p.speed, "m/s"),
             "yaw_rate": _fmt(_segment_at(segments.horizontal, a).stats[keys[0]] * _DEG,
                              p.yaw_rate, "deg/s"),
@@ -263,25 +301,29 @@ def _target_row(segments: SegmentSet, a: int, keys: tuple[str, str]) -> dict[str
                           "deg")}
 
 
-def _command_row(segments: SegmentSet, cmd: Any, times: np.ndarray, a: int) -> dict[str, str]:
+def _command_row(segments: SegmentSet, cmd: Any, times: np.ndarray, a: int,
+                 along: np.ndarray | None = None) -> dict[str, str]:
     """Speed setting and the median logged rudder and stern over ``times``."""
     t_cmd = np.asarray(cmd.t, float)
-    setting = _segment_at(segments.speed, a).stats["setting"]
+    setting = _through_water(_segment_at(segments.speed, a).stats["setting"], along, a,
+                             a + len(times))
     if cmd.speed is not None and np.isfinite(cmd.speed).any():
         held = _held(t_cmd, cmd.speed, times)
         if np.isfinite(held).any():
-            setting = float(np.nanmedian(held))
+            setting = float(np.nanmedian(held))   # a logged command is through the water
     return {"speed": _fmt(max(setting, 0.0), INFERRED.speed, "m/s"),
             "rudder": _fmt(float(np.nanmedian(_held(t_cmd, cmd.rudder, times))) * _DEG, 3, "deg"),
             "stern": _fmt(float(np.nanmedian(_held(t_cmd, cmd.stern, times))) * _DEG, 3, "deg")}
 
 
-def _start(nav: Nav, i0: int) -> dict[str, str]:
-    """The trial's state at sample ``i0`` as the plan's start."""
+def _start(nav: Nav, i0: int, along: np.ndarray | None = None) -> dict[str, str]:
+    """The trial's state at sample ``i0`` as the plan's start (its speed through the water
+    when ``along``, the current's part along the axis, is given)."""
     att = np.asarray(nav.att, float)[i0]
+    speed = _start_speed(nav, i0) - (0.0 if along is None else float(along[i0]))
     values = {"time": float(nav.t[i0]), "lat": float(nav.lat[i0]), "lon": float(nav.lon[i0]),
               "depth": float(nav.depth[i0]), "heading": float(att[2]),
-              "speed": max(_start_speed(nav, i0), 0.0), "roll": float(att[0]),
+              "speed": max(speed, 0.0), "roll": float(att[0]),
               "pitch": float(att[1])}
     out = {}
     for k, (d, unit, conv) in _START.items():

@@ -1,0 +1,123 @@
+"""A steady ocean current estimated from a trial's track and attitude (manual: guide/segment.md).
+
+The LAAV model moves the vehicle along its body x axis through the water: its velocity
+over ground is V^n = x u + c, with x = C_b^n [1, 0, 0] (from heading and pitch), u the
+speed through the water and c = [c_N, c_E, 0] the current. The projection
+P = I - x x^T removes the unknown through-water part, P V^n = P c, so every sample gives
+two independent equations in (c_N, c_E) that need neither u nor to know whether a logged
+surge is through the water or over ground; a window with headings in more than one
+direction determines both components (on a single straight leg only the cross-track one).
+The estimate is the least-squares solution over the window,
+
+    c = (sum A_k^T A_k)^-1 sum A_k^T P_k V_k,     A_k = P_k[:, :2],
+
+with V_k the logged over-ground velocity ``vel_n``. Its standard errors come from the
+residuals, their variance inflated by (1 + rho) / (1 - rho) for the lag-1 autocorrelation
+rho of each component (an AR(1) effective sample size: the residuals of a 1 Hz trial are
+strongly correlated). A current is ``significant`` when its speed exceeds both
+``SIGNIFICANT_SIGMAS`` standard errors and ``MIN_CURRENT_MPS``. A trial's logged current
+columns (``current_n_mps``, ``current_e_mps``) are never read: they are the check.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from uuvgen.data import Nav
+from uuvgen.errors import InputError
+
+SIGNIFICANT_SIGMAS = 3.0
+MIN_CURRENT_MPS = 0.01
+
+
+@dataclass(frozen=True)
+class CurrentEstimate:
+    """A steady current (m/s, north/east) with its standard errors, from ``samples``
+    samples (``n_eff`` effective)."""
+
+    north: float
+    east: float
+    sigma_north: float
+    sigma_east: float
+    samples: int
+    n_eff: float
+
+    @property
+    def speed(self) -> float:
+        return math.hypot(self.north, self.east)
+
+    @property
+    def towards_deg(self) -> float:
+        """The direction it sets towards, deg clockwise from north, [0, 360)."""
+        return math.degrees(math.atan2(self.east, self.north)) % 360.0
+
+    @property
+    def sigma_speed(self) -> float:
+        """Standard error of the speed (delta method; the larger sigma when it is ~0)."""
+        s = self.speed
+        if s < 1e-12:
+            return max(self.sigma_north, self.sigma_east)
+        return math.hypot(self.north * self.sigma_north, self.east * self.sigma_east) / s
+
+    @property
+    def significant(self) -> bool:
+        return self.speed > max(SIGNIFICANT_SIGMAS * self.sigma_speed, MIN_CURRENT_MPS)
+
+    def to_json(self) -> dict:
+        return {"north_mps": self.north, "east_mps": self.east,
+                "sigma_north_mps": self.sigma_north, "sigma_east_mps": self.sigma_east,
+                "speed_mps": self.speed, "towards_deg": self.towards_deg,
+                "samples": self.samples, "n_eff": self.n_eff, "significant": self.significant}
+
+
+def _inflation(r: np.ndarray) -> float:
+    """(1 + rho) / (1 - rho) for the lag-1 autocorrelation rho of ``r`` (>= 1)."""
+    r = r - r.mean()
+    den = float(r @ r)
+    if len(r) < 3 or den == 0.0:
+        return 1.0
+    rho = min(max(float(r[1:] @ r[:-1]) / den, 0.0), 0.99)
+    return (1.0 + rho) / (1.0 - rho)
+
+
+def heading_axis(att: np.ndarray) -> np.ndarray:
+    """x = C_b^n [1, 0, 0] (N, 3) from (roll, pitch, heading)."""
+    th, psi = att[:, 1], att[:, 2]
+    return np.column_stack([np.cos(th) * np.cos(psi), np.cos(th) * np.sin(psi), -np.sin(th)])
+
+
+def estimate_current(nav: Nav, i0: int = 0, i1: int | None = None) -> CurrentEstimate:
+    """The steady current over samples ``[i0, i1)`` of ``nav`` (module doc)."""
+    sl = slice(i0, len(nav.t) if i1 is None else i1)
+    v = np.asarray(nav.vel_n, float)[sl]
+    x = heading_axis(np.asarray(nav.att, float)[sl])
+    ok = np.isfinite(v).all(axis=1) & np.isfinite(x).all(axis=1)
+    v, x = v[ok], x[ok]
+    n = len(v)
+    if n < 3:
+        raise InputError(f"the trial has {n} usable velocity/attitude samples in the window; "
+                         "estimating a current needs at least 3")
+    # rows of P_k = I - x x^T: (n, 3, 3); A_k its first two columns
+    p = np.eye(3)[None] - x[:, :, None] * x[:, None, :]
+    a = p[:, :, :2]
+    b = np.einsum("kij,kj->ki", p, v)
+    ata = np.einsum("kia,kib->ab", a, a)
+    atb = np.einsum("kia,ki->a", a, b)
+    if np.linalg.cond(ata) > 1e12:
+        raise InputError("the trial's heading does not vary enough in the window to "
+                         "estimate a current")
+    c = np.linalg.solve(ata, atb)
+    res = b - np.einsum("kia,a->ki", a, c)
+    # residual covariance per sample (3x3), inflated for autocorrelation, propagated
+    infl = [_inflation(res[:, i]) for i in range(3)]
+    s = np.sqrt(np.asarray(infl))
+    rs = res * s[None, :]
+    meat = np.einsum("kia,ki,kj,kjb->ab", a, rs, rs, a)   # sandwich (heteroscedastic)
+    inv = np.linalg.inv(ata)
+    cov = inv @ meat @ inv
+    n_eff = n / max(infl[:2])
+    return CurrentEstimate(float(c[0]), float(c[1]), float(math.sqrt(cov[0, 0])),
+                           float(math.sqrt(cov[1, 1])), n, float(n_eff))
