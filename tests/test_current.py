@@ -113,3 +113,102 @@ def test_bad_current_is_one_line(make_mission, current, words):
     assert r.returncode != 0 and r.returncode < 10
     line = r.stderr.strip()
     assert "\n" not in line and "current" in line and words in line, line
+
+
+# --- estimating the current from a trial (uuvgen.segment.current, infer_plan) ---------------
+
+@pytest.fixture(scope="module")
+def table3_current_trial():
+    """Table 3 at 1 Hz in the 0.25 m/s current towards 120 deg, with noise on the logged
+    velocity (2 cm/s) and attitude (0.02 deg)."""
+    import copy
+
+    import yaml
+    from helpers import MISSIONS
+
+    doc = yaml.safe_load((MISSIONS / "table3.yaml").read_text())
+    doc["current"] = TOWARDS_120
+    doc["vehicle"] = str((MISSIONS / doc["vehicle"]).resolve())
+    doc.pop("imu")
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as d:
+        p = Path(d) / "t3c.yaml"
+        p.write_text(yaml.safe_dump(doc))
+        clean = generate(load_inputs(p, imu="none", rate_hz=1.0))
+    rng = np.random.default_rng(7)
+    noisy = copy.deepcopy(clean)
+    noisy.nav.vel_n = noisy.nav.vel_n + rng.normal(0, 0.02, noisy.nav.vel_n.shape)
+    noisy.nav.att = noisy.nav.att + rng.normal(0, math.radians(0.02), noisy.nav.att.shape)
+    noisy.nav.att[:, 2] %= 2 * math.pi
+    noisy.nav.current_n = None   # a trial's logged current is the check, never the input
+    return clean, noisy
+
+
+def test_current_of_a_generated_trial_is_recovered_exactly(table3_current_trial):
+    from uuvgen.segment.current import estimate_current
+
+    clean, _ = table3_current_trial
+    est = estimate_current(clean.nav)
+    assert abs(est.north - C_N) < 1e-9 and abs(est.east - C_E) < 1e-9
+    assert est.significant and abs(est.towards_deg - 120.0) < 1e-6
+
+
+@pytest.mark.parametrize("speed_source", ["u", "vel_n"])
+def test_current_of_a_noisy_trial_is_recovered_within_1_cm_s(table3_current_trial, speed_source):
+    """The estimate does not depend on the speed the segmenter analyses; with u (through
+    the water) the settings are Table 3's."""
+    from uuvgen.segment import TrialSegmenter, infer_plan
+
+    _, trial = table3_current_trial
+    seg = TrialSegmenter(speed_source=speed_source).fit(trial)
+    plan = infer_plan(seg.segments_, trial)
+    est = plan.current
+    assert est is not None and est.significant
+    assert math.hypot(est.north - C_N, est.east - C_E) < 0.01, est
+    # the standard errors cover the error and are not vacuous
+    assert abs(est.north - C_N) < 3 * est.sigma_north and abs(est.east - C_E) < 3 * est.sigma_east
+    assert max(est.sigma_north, est.sigma_east) < 0.01
+    north, east = plan.mission.current.n_e
+    assert abs(north - est.north) < 1e-4 and abs(east - est.east) < 1e-4
+    # the speed settings are through the water: Table 3's 2.5 and 4 m/s, not over ground
+    if speed_source == "vel_n":
+        return   # |vel_n| varies with the heading in a current: the segmenter sees more changes
+    speeds = np.array([s.speed for s in plan.mission.segments if s.speed is not None])
+    assert np.all(np.min(np.abs(speeds[:, None] - [2.5, 4.0]), axis=1) < 0.1), speeds
+    assert abs(plan.mission.start.speed - 0.0) < 0.1
+
+
+def test_no_current_is_not_significant_and_stays_out_of_the_plan(tmp_path):
+    from helpers import MISSIONS
+
+    from uuvgen.segment import TrialSegmenter, infer_plan, plan_document
+
+    clean = generate(load_inputs(MISSIONS / "table3.yaml", imu="none", rate_hz=1.0))
+    seg = TrialSegmenter().fit(clean)
+    plan = infer_plan(seg.segments_, clean)
+    assert plan.current is not None and not plan.current.significant
+    assert plan.current.speed < 1e-9
+    assert plan.mission.current is None and "current" not in plan_document(plan)
+
+
+def test_a_single_heading_cannot_tell_the_current(make_mission):
+    from uuvgen.errors import InputError
+    from uuvgen.segment.current import estimate_current
+
+    traj = run(make_mission(MANOEUVRES[:1], start=START, current=TOWARDS_120))
+    with pytest.raises(InputError, match="heading does not vary"):
+        estimate_current(traj.nav)
+
+
+def test_importer_ignores_a_logged_current(tmp_path):
+    from helpers import DATA
+
+    from uuvgen.io.trial_csv import read_trial_csv
+
+    src = DATA / "remus100_trialK_1hz.csv"
+    if not src.exists():
+        pytest.fail(f"{src} missing")
+    traj, _ = read_trial_csv(src, stern_sign=-1)
+    assert traj.nav.current_n is None

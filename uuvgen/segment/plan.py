@@ -224,8 +224,13 @@ def infer_plan(segments: SegmentSet, trajectory: Trajectory, *, name: str | None
     keys = ("steady_yaw_rate" if yaw_targets == "steady" else "mean_yaw_rate",
             "steady_pitch" if pitch_targets == "steady" else "mean_pitch")
     est = _estimate(nav, cuts[0], i_end + 1) if current else None
+    if est is not None and est.significant:
+        doc_current = {"north": _fmt(est.north, CURRENT_DECIMALS, "m/s"),
+                       "east": _fmt(est.east, CURRENT_DECIMALS, "m/s")}
     along = None
-    if est is not None and est.significant:   # the current's part along the vehicle's axis
+    if est is not None and est.significant and segments.speed_source_used == "vel_n":
+        # speeds measured over ground (|vel_n|) less the current's part along the vehicle's
+        # axis; a body surge u is through the water already (manual: artefacts.md)
         along = heading_axis(np.asarray(nav.att, float))[:, :2] @ np.array([est.north, est.east])
     rows = []
     for a, b in zip(cuts[:-1], cuts[1:], strict=True):
@@ -242,11 +247,11 @@ def infer_plan(segments: SegmentSet, trajectory: Trajectory, *, name: str | None
         "name": name or f"{segments.trial} {w0:g}-{w1:g} s (inferred by uuvgen segment)",
         "rate": format_rate(segments.rate_hz),
         "seed": 0,
-        "start": _start(nav, segments.speed[0].start_index, along),
+        "start": _start(nav, segments.speed[0].start_index,
+                        est if est is not None and est.significant else None),
     }
-    if along is not None and est is not None:
-        doc["current"] = {"north": _fmt(est.north, CURRENT_DECIMALS, "m/s"),
-                          "east": _fmt(est.east, CURRENT_DECIMALS, "m/s")}
+    if est is not None and est.significant:
+        doc["current"] = doc_current
     doc["segments"] = rows
     return replace(validated_plan(doc), current=est)
 
@@ -316,11 +321,15 @@ def _command_row(segments: SegmentSet, cmd: Any, times: np.ndarray, a: int,
             "stern": _fmt(float(np.nanmedian(_held(t_cmd, cmd.stern, times))) * _DEG, 3, "deg")}
 
 
-def _start(nav: Nav, i0: int, along: np.ndarray | None = None) -> dict[str, str]:
-    """The trial's state at sample ``i0`` as the plan's start (its speed through the water
-    when ``along``, the current's part along the axis, is given)."""
+def _start(nav: Nav, i0: int, current: CurrentEstimate | None = None) -> dict[str, str]:
+    """The trial's state at sample ``i0`` as the plan's start; with a ``current``, its speed
+    through the water x . (vel_n - c), x the body axis."""
     att = np.asarray(nav.att, float)[i0]
-    speed = _start_speed(nav, i0) - (0.0 if along is None else float(along[i0]))
+    if current is None:
+        speed = _start_speed(nav, i0)
+    else:
+        water = np.asarray(nav.vel_n, float)[i0] - [current.north, current.east, 0.0]
+        speed = float(heading_axis(att[None])[0] @ water)
     values = {"time": float(nav.t[i0]), "lat": float(nav.lat[i0]), "lon": float(nav.lon[i0]),
               "depth": float(nav.depth[i0]), "heading": float(att[2]),
               "speed": max(speed, 0.0), "roll": float(att[0]),
