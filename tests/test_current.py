@@ -212,3 +212,23 @@ def test_importer_ignores_a_logged_current(tmp_path):
         pytest.fail(f"{src} missing")
     traj, _ = read_trial_csv(src, stern_sign=-1)
     assert traj.nav.current_n is None
+
+
+def test_segment_cli_reports_the_current_and_writes_it_into_the_plan(table3_current_trial, tmp_path):
+    import json
+
+    import yaml
+
+    _, trial = table3_current_trial
+    src = write_trajectory(tmp_path / "trial.h5", trial)
+    plan = tmp_path / "plan.yaml"
+    r = subprocess.run([sys.executable, "-m", "uuvgen", "segment", str(src), "--plan", str(plan),
+                        "--json"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    est = json.loads(r.stdout)["current"]
+    assert est["significant"] and math.hypot(est["north_mps"] - C_N, est["east_mps"] - C_E) < 0.01
+    doc = yaml.safe_load(plan.read_text())
+    assert set(doc["current"]) == {"north", "east"}
+    for key in ("north", "east"):
+        value, unit = doc["current"][key].split()
+        assert unit == "m/s" and abs(float(value) - est[f"{key}_mps"]) <= 5e-5

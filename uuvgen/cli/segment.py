@@ -139,7 +139,10 @@ def register(app: typer.Typer) -> None:
         the_plan = _infer(result, traj, opts, veh) if plan is not None else None
         _write(result, seg.signals_, the_plan, opts)
         if as_json:
-            print_json(result.to_json())
+            doc = result.to_json()
+            if the_plan is not None and the_plan.current is not None:
+                doc["current"] = the_plan.current.to_json()   # the plan's estimate
+            print_json(doc)
         elif not quiet:
             _print_summary(result, output, plan, plot, the_plan)
 
