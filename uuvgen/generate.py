@@ -290,6 +290,23 @@ def _current_rows(mission, n: int) -> np.ndarray | None:
     return None if c is None else np.tile(np.asarray(c, float), (n, 1))
 
 
+def _body_velocity(inputs: Inputs, model: str, mission, att, vel_n, speed) -> np.ndarray:
+    """V^b through the water: [u, 0, 0] (the paper's, and PSINS's) unless the LAAV vehicle has
+    sway/heave terms; then C_n^b (V^n - current), i.e. [u, k_v u r, k_w u theta]."""
+    vehicle = inputs.vehicle
+    if model != "laav" or (vehicle.yaw.sway == 0.0 and vehicle.pitch.heave == 0.0):
+        vel_b = np.zeros((len(speed), 3))
+        vel_b[:, 0] = speed
+        return vel_b
+    from uuvgen.nav.rotation import dcm_nb
+
+    rel = np.asarray(vel_n, float)
+    c = current_vector(mission)
+    if c is not None:
+        rel = rel - np.asarray(c, float)
+    return np.einsum("nji,nj->ni", dcm_nb(att), rel)
+
+
 def _synthesize(inputs: Inputs, model: str, transition_s, progress, sink=None):
     from uuvgen.nav.synthesis import synthesize
 
@@ -321,8 +338,7 @@ def generate(inputs: Inputs, model: str = "laav", transition_s: float | None = N
     finite.check("truth (attitude, velocity, rates)", s.att, s.vel_n, s.rate_b, s.speed)
     finite.check("positions", s.lat, s.lon, s.depth)
     finite.check_imu((s.dtheta, s.dv), (dtheta, dv))
-    vel_b = np.zeros((len(s.t), 3))
-    vel_b[:, 0] = s.speed
+    vel_b = _body_velocity(inputs, model, mission, s.att, s.vel_n, s.speed)
     t = s.t + mission.start.time
     nav = Nav(t=t, lat=s.lat, lon=s.lon, depth=s.depth, att=s.att, vel_n=s.vel_n,
               vel_b=vel_b, rate_b=s.rate_b, current_n=_current_rows(mission, len(t)))
@@ -354,7 +370,8 @@ def generate_to_file(inputs: Inputs, path, model: str = "laav",
         def sink(first, att, vel_n, rate_b, speed):
             finite.check("truth (attitude, velocity, rates)", att, vel_n, rate_b, speed,
                          first_row=first)
-            out.write_truth_rows(first, att, vel_n, rate_b, speed)
+            out.write_truth_rows(first, att, vel_n, rate_b,
+                                 _body_velocity(inputs, model, mission, att, vel_n, speed))
             stats.add(first, att, speed)
 
         motion, table, s = _synthesize(inputs, model, transition_s, progress, sink)

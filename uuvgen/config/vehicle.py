@@ -1,5 +1,5 @@
 """The vehicle file: the 13 LAAV parameters (paper Table 2) and the optional terms beyond it
-(roll trim, speed-scaled gains, fin saturation limits; `uuvgen.model.params` lists them all).
+(roll trim, speed-scaled gains, fin saturation limits, sway and heave; `uuvgen.model.params` lists them all).
 
 Gains are per radian of command, in the response's units (manual: model/paper.md,
 "gain units"): ``yaw.gain = "1.2197 deg/s/rad"`` means 1.2197 deg/s of steady yaw rate per
@@ -15,7 +15,16 @@ from typing import TYPE_CHECKING, Literal
 from pydantic import Field, model_validator
 
 from uuvgen.config.base import Model
-from uuvgen.config.units import Angle, Decay, NaturalFrequency, PitchGain, RollTrim, Speed, YawGain
+from uuvgen.config.units import (
+    Angle,
+    Decay,
+    NaturalFrequency,
+    PitchGain,
+    RollTrim,
+    Speed,
+    SwayCoefficient,
+    YawGain,
+)
 
 Zeta = float  # damping ratio, dimensionless
 
@@ -71,6 +80,8 @@ class Yaw(_SpeedScaledGain):
     omega_n: NaturalFrequency = Field(description="omega_n2, yaw natural frequency")
     rudder_limit: Angle | None = Field(
         None, description="rudder saturation: |rudder| <= this; absent = unlimited")
+    sway: SwayCoefficient = Field(
+        0.0, description="k_v in the sway v = k_v u r through the water, s; 0 = none (paper)")
 
     @model_validator(mode="after")
     def _limit(self):
@@ -86,6 +97,8 @@ class Pitch(_SpeedScaledGain):
     omega_n: NaturalFrequency = Field(description="omega_n5, pitch natural frequency")
     stern_limit: Angle | None = Field(
         None, description="stern-plane saturation: |stern| <= this; absent = unlimited")
+    heave: float = Field(
+        0.0, description="k_w in the heave w = k_w u theta through the water; 0 = none (paper)")
 
     @model_validator(mode="after")
     def _limit(self):

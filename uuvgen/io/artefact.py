@@ -366,13 +366,12 @@ class TrajectoryStream:
             self.nav = None
             self.f = None
 
-    def write_truth_rows(self, first: int, att, vel_n, rate_b, speed) -> None:
-        rows = slice(first, first + len(speed))
+    def write_truth_rows(self, first: int, att, vel_n, rate_b, vel_b) -> None:
+        """Truth rows from ``first``; ``vel_b`` the body velocity (n, 3) through the water."""
+        rows = slice(first, first + len(vel_b))
         self._ds["att"][rows] = att
         self._ds["vel_n"][rows] = vel_n
         self._ds["rate_b"][rows] = rate_b
-        vel_b = np.zeros((len(speed), 3))
-        vel_b[:, 0] = speed
         self._ds["vel_b"][rows] = vel_b
 
     def write_positions(self, t, lat, lon, depth) -> None:

@@ -11,7 +11,8 @@
 Targets use the segment's steady values (speed setting u, steady yaw rate r), so each
 channel is a closed-form piecewise second-order response (``channel.PiecewiseChannel``) and
 the whole motion is known exactly at any time. Heading is psi0 + int r dt (r taken as
-heading rate; manual: model/index.md), also in closed form.
+heading rate; manual: model/index.md), also in closed form. Sway and heave through the water
+(beyond the paper, 0 by default) follow the channels: v = k_v u r, w = k_w u theta.
 """
 
 from __future__ import annotations
@@ -118,6 +119,8 @@ class LaavMotion:
         recover = Dynamics(vehicle.roll.recovery_xi, vehicle.roll.recovery_wn)
         self.commands = commands
         self.heading0 = start.heading
+        self.k_v = vehicle.yaw.sway      # v = k_v u r (s)
+        self.k_w = vehicle.pitch.heave   # w = k_w u theta
         self.surge = PiecewiseChannel(c.t, c.speed, [surge] * n, State(start.speed, 0.0))
         self.yaw = PiecewiseChannel(c.t, c.yaw_rate, [yaw] * n, State(0.0, 0.0))
         self.pitch = PiecewiseChannel(c.t, c.pitch, [pitch] * n, State(start.pitch, 0.0))
@@ -148,4 +151,9 @@ class LaavMotion:
         r, dr, psi = self.yaw.evaluate(t)
         phi, dphi, _ = self.roll.evaluate(t)
         theta, dtheta, _ = self.pitch.evaluate(t)
-        return MotionSample(u, du, phi, dphi, theta, dtheta, self.heading0 + psi, r)
+        v = dv = w = dw = None
+        if self.k_v != 0.0:  # sway: v = k_v u r, dv/dt = k_v (u' r + u r')
+            v, dv = self.k_v * u * r, self.k_v * (du * r + u * dr)
+        if self.k_w != 0.0:  # heave: w = k_w u theta, dw/dt = k_w (u' theta + u theta')
+            w, dw = self.k_w * u * theta, self.k_w * (du * theta + u * dtheta)
+        return MotionSample(u, du, phi, dphi, theta, dtheta, self.heading0 + psi, r, v, dv, w, dw)

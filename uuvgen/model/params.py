@@ -65,7 +65,7 @@ ZETA = (0.05, 3.0)
 OMEGA = (1e-3, 5.0)
 EXPONENT = (-1.0, 4.0)
 
-Kind = Literal["dynamics", "derived", "reference", "limit"]
+Kind = Literal["dynamics", "derived", "reference", "limit", "kinematic"]
 
 
 @dataclass(frozen=True)
@@ -83,7 +83,9 @@ class ParamSpec:
     (``zeta``, ``omega_n``, ``gain``, ...). ``kind``: ``dynamics`` (identified, in Table
     2), ``derived`` (a function of other rows: varsigma = xi_4 omega_n4), ``reference``
     (the u_ref of a gain law, reported with the gain), ``limit`` (an actuator limit, taken
-    from the prior, not identified). ``optional``: the field whose value (not None, NaN or
+    from the prior, not identified), ``kinematic`` (a sway/heave coefficient: identified by
+    linear least squares from logged v, w, not searched; omitted from ``as_keys`` when 0).
+    ``optional``: the field whose value (not None, NaN or
     0) decides whether the term is written to the vehicle file at all.
     """
 
@@ -172,6 +174,10 @@ PARAMETERS: tuple[ParamSpec, ...] = (
        "yaw.rudder_limit", "rad", "deg", factor=_DEG, kind="limit", optional="rudder_limit"),
     _p("stern_limit", "stern_limit", "δs,max", "stern plane saturation limit", "pitch",
        "pitch.stern_limit", "rad", "deg", factor=_DEG, kind="limit", optional="stern_limit"),
+    _p("sway", "k_v", "k_v", "sway coefficient (v = k_v u r)", "yaw", "yaw.sway", "s", "s",
+       kind="kinematic", optional="sway", digits=5),
+    _p("heave", "k_w", "k_w", "heave coefficient (w = k_w u θ)", "pitch", "pitch.heave", "1",
+       "", kind="kinematic", optional="heave", digits=5),
 )
 
 #: name -> row, key -> row
@@ -244,6 +250,8 @@ class LaavParams:
     pitch_gain_reference_speed: float | None = None
     rudder_limit: float | None = None
     stern_limit: float | None = None
+    sway: float = 0.0
+    heave: float = 0.0
 
     @property
     def recovery_decay(self) -> float:
@@ -303,7 +311,7 @@ class LaavParams:
         unset): the identification's ``params_`` and its artefact's ``params_json``."""
         out = {}
         for p in PARAMETERS:
-            if p.kind == "limit":
+            if p.kind == "limit" or (p.kind == "kinematic" and not _is_set(self.value(p.name))):
                 continue
             v = self.value(p.name)
             out[p.key] = math.nan if v is None else float(v)

@@ -5,7 +5,9 @@ vehicle moves along its body x axis, V^b = [u, 0, 0], so
 
     V^n = C_b^n [u, 0, 0]^T = u [cos(theta) cos(psi), cos(theta) sin(psi), -sin(theta)]
 
-(through the water; a steady current adds to it, ``over_ground``), and the body rates
+(through the water; a steady current adds to it, ``over_ground``). A vehicle with sway and
+heave terms (``yaw.sway``: v = k_v u r, ``pitch.heave``: w = k_w u theta) moves with
+V^b = [u, v, w]; then V^n = C_b^n V^b and dV^n/dt = C_b^n (dV^b/dt + omega x V^b). And the body rates
 follow from the Euler rates by the exact ZYX relation (Eq. 13, not its small-angle form
 Eq. 14):
 
@@ -66,12 +68,29 @@ def body_kinematics(m: MotionSample) -> BodyKinematics:
     c = dcm_nb_parts(cr, sr, cp, sp, ch, sh)
     rate = _rates(cr, sr, cp, sp, m.droll, m.dpitch, m.dheading)
     u, du = m.u, m.du
+    if m.v is not None or m.w is not None:
+        return _full(m, c, rate, u, du)
     vel = (u * c[0][0], u * c[1][0], -u * sp)
     dvel = (
         du * c[0][0] + u * (-sp * ch * m.dpitch - c[1][0] * m.dheading),
         du * c[1][0] + u * (-sp * sh * m.dpitch + c[0][0] * m.dheading),
         -du * sp - u * cp * m.dpitch,
     )
+    return BodyKinematics(c, rate, vel, dvel)
+
+
+def _full(m: MotionSample, c: Parts, rate, u, du) -> BodyKinematics:
+    """V^n = C_b^n [u, v, w] and dV^n/dt = C_b^n (dV^b/dt + omega_nb^b x V^b) (the derivative
+    of C_b^n is C_b^n [omega_nb^b x]): exact from the channels' closed forms."""
+    zero = np.zeros_like(u)
+    vb = (u, zero if m.v is None else m.v, zero if m.w is None else m.w)
+    dvb = (du, zero if m.dv is None else m.dv, zero if m.dw is None else m.dw)
+    p, q, r = rate
+    a = (dvb[0] + q * vb[2] - r * vb[1],
+         dvb[1] + r * vb[0] - p * vb[2],
+         dvb[2] + p * vb[1] - q * vb[0])
+    vel = tuple(c[i][0] * vb[0] + c[i][1] * vb[1] + c[i][2] * vb[2] for i in range(3))
+    dvel = tuple(c[i][0] * a[0] + c[i][1] * a[1] + c[i][2] * a[2] for i in range(3))
     return BodyKinematics(c, rate, vel, dvel)
 
 

@@ -30,6 +30,12 @@ class MotionSample:
     dpitch: np.ndarray
     heading: np.ndarray   # unwrapped (continuous) heading, rad
     dheading: np.ndarray
+    # sway v and heave w through the water and their rates (m/s, m/s^2); None: the paper's
+    # V^b = [u, 0, 0] (a model without sway/heave terms, or with zero coefficients)
+    v: np.ndarray | None = None
+    dv: np.ndarray | None = None
+    w: np.ndarray | None = None
+    dw: np.ndarray | None = None
 
 
 class Motion(Protocol):
