@@ -71,6 +71,9 @@ def register(app: typer.Typer) -> None:
         channels: str = typer.Option("speed,yaw,pitch,roll", "--channels", help="Channels "
                                      "to identify, comma-separated; the others keep the "
                                      "prior."),
+        sway_heave: bool = typer.Option(False, "--sway-heave", help="Also identify the sway "
+                                        "and heave coefficients k_v, k_w from the logged v, w "
+                                        "(least squares)."),
         population: int = typer.Option(50, "--population", help="DIGA population (Table 1: "
                                        "50)."),
         generations: int = typer.Option(200, "--generations", help="Generations (Table 1: "
@@ -149,7 +152,8 @@ def _identifier(o: dict[str, Any], optimizer: str, prior_vehicle: Any) -> Any:
         optimizer=optimizer, polish=o["polish"], seed=o["seed"], population=o["population"],
         generations=o["generations"], crossover=o["crossover"], mutation=o["mutation"],
         vaccine=o["vaccine"], prior=prior_vehicle,
-        use_commands=False if o["no_commands"] else "auto", channels=chans)
+        use_commands=False if o["no_commands"] else "auto", channels=chans,
+        sway_heave=o["sway_heave"])
 
 
 def _publish(ident: Any, trial: Path, output: Path, report: Path | None, plot: Path | None,

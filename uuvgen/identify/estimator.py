@@ -39,6 +39,10 @@ global search, and the local polish re-run: ``refine_passes`` times.
 the speed exponent n of a gain only when its spans cover more than one speed setting
 (max/min > 1.1), otherwise it stays at the prior's value. Either way the notes say so.
 
+**Sway and heave** (``sway_heave=True``; off by default): k_v in v = k_v u r and k_w in
+w = k_w u theta by linear least squares from the logged v, w (``kinematic``), after the
+channels; without logged v, w they stay at the prior's, with a note.
+
 **Where the code is.** This module orchestrates: window, segments, signals and commands
 (``signals``), then per channel the spans (``spans``), the identifiability and meaning
 (``channels``) and the solve (``fit``); ``report`` renders the resulting ``LaavFit``.
@@ -146,7 +150,8 @@ class LaavIdentifier(ParamsMixin):
                  mutation: float = 0.08, vaccine: float = 0.3, prior=None,
                  use_commands: bool | str = "auto", refine_passes: int = 2,
                  onset_range_s: float = 10.0, gravity: float = G_DEFAULT,
-                 channels: tuple[str, ...] = CHANNELS, segmenter=None):
+                 channels: tuple[str, ...] = CHANNELS, segmenter=None,
+                 sway_heave: bool = False):
         self.t_from = t_from
         self.t_to = t_to
         self.optimizer = optimizer
@@ -164,6 +169,7 @@ class LaavIdentifier(ParamsMixin):
         self.gravity = gravity
         self.channels = channels
         self.segmenter = segmenter
+        self.sway_heave = sway_heave
 
     # -----------------------------------------------------------------------------
     def _search(self, progress: Progress | None) -> Search:
@@ -223,6 +229,13 @@ class LaavIdentifier(ParamsMixin):
         fit_plane(run, "pitch", signals["pitch"], segments.vertical, cmds["stern"], speed,
                   "pitch" in steps)
         fit_roll(run, signals["roll"], yaw, speed, "roll" in steps, self.gravity)
+        if self.sway_heave:
+            from uuvgen.identify.kinematic import fit_sway_heave
+
+            values, stderr, more = fit_sway_heave(trajectory, i0, i1, signals)
+            ledger.set(values)
+            ledger.stderr.update(stderr)
+            ledger.notes.extend(more)
 
         self.prior_, self.window_, self.segments_ = prior, (t0, t1), segments
         self.signals_, self.dt_ = signals, dt

@@ -94,7 +94,7 @@ def table2_rows(fit: LaavFit) -> list[dict[str, Any]]:
     """The identified Table 2 (and the terms beyond it) in display units."""
     rows = []
     for p in PARAMETERS:
-        if not p.in_table2:
+        if not (p.in_table2 or (p.kind == "kinematic" and p.key in fit.values)):
             continue
         value = fit.values[p.key]
         se = fit.stderr.get(p.key)

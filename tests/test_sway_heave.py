@@ -1,0 +1,140 @@
+"""Sway and heave through the water (yaw.sway: v = k_v u r, pitch.heave: w = k_w u theta):
+the kinematics, the exact IMU, the zero path, and the recovery of known coefficients."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+from helpers import TABLE2
+
+from uuvgen.check import differences, strapdown
+from uuvgen.generate import generate, load_inputs
+from uuvgen.identify.kinematic import fit_sway_heave, regress
+from uuvgen.identify.signals import channel_signals
+from uuvgen.model.params import LaavParams
+from uuvgen.nav.rotation import dcm_nb
+
+K_V, K_W = -0.5, 0.09   # s; rad/rad (REMUS flies at an angle of attack of ~9 % of its pitch)
+MANOEUVRES = [
+    {"duration": "100 s", "speed": "2.5 m/s"},
+    {"duration": "120 s", "rudder": "20 deg", "stern": "-10 deg"},
+    {"duration": "120 s", "speed": "4 m/s", "rudder": "-30 deg", "stern": "10 deg"},
+    {"duration": "100 s"},
+]
+
+
+def vehicle(k_v=None, k_w=None):
+    v = copy.deepcopy(TABLE2)
+    if k_v is not None:
+        v["yaw"]["sway"] = f"{k_v} s"
+    if k_w is not None:
+        v["pitch"]["heave"] = k_w
+    return v
+
+
+def run(make_mission, veh, rate="10 Hz", name="m"):
+    return generate(load_inputs(make_mission(MANOEUVRES, rate=rate, vehicle=veh, name=name),
+                                imu="none"))
+
+
+def _heading_rate(nav):
+    """The yaw channel's state r (heading rate) from the body rates (exact ZYX relation)."""
+    p, q, r = nav.rate_b.T
+    roll, pitch = nav.att[:, 0], nav.att[:, 1]
+    return (q * np.sin(roll) + r * np.cos(roll)) / np.cos(pitch)
+
+
+def test_body_velocity_is_u_k_v_u_r_k_w_u_theta_and_vel_n_its_rotation(make_mission):
+    traj = run(make_mission, vehicle(K_V, K_W))
+    nav = traj.nav
+    u = nav.vel_b[:, 0]
+    np.testing.assert_allclose(nav.vel_b[:, 1], K_V * u * _heading_rate(nav), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(nav.vel_b[:, 2], K_W * u * nav.att[:, 1], rtol=0, atol=1e-12)
+    assert np.abs(nav.vel_b[:, 1]).max() > 0.01 and np.abs(nav.vel_b[:, 2]).max() > 0.001
+    np.testing.assert_allclose(np.einsum("nij,nj->ni", dcm_nb(nav.att), nav.vel_b), nav.vel_n,
+                               rtol=0, atol=1e-12)
+
+
+def test_heave_changes_depth_by_the_integral_of_its_vertical_velocity(make_mission):
+    """w = k_w u theta adds C_b^n[2,2] w = cos(roll) cos(pitch) w to the down velocity; its
+    integral is the depth difference from the paper's model (same channels)."""
+    base = run(make_mission, vehicle(), name="a").nav
+    heave = run(make_mission, vehicle(k_w=K_W), name="b").nav
+    np.testing.assert_array_equal(heave.att, base.att)
+    vd = heave.vel_n[:, 2] - base.vel_n[:, 2]
+    np.testing.assert_allclose(vd, np.cos(base.att[:, 0]) * np.cos(base.att[:, 1]) * K_W
+                               * base.vel_b[:, 0] * base.att[:, 1], rtol=0, atol=1e-12)
+    t = heave.t
+    trapz = np.concatenate([[0.0], np.cumsum(0.5 * (vd[1:] + vd[:-1]) * np.diff(t))])
+    dz = heave.depth - base.depth
+    assert np.abs(dz).max() > 0.05                     # a visible effect ...
+    np.testing.assert_allclose(dz, trapz, rtol=0, atol=2e-3)   # ... and the right one
+
+
+def test_strapdown_reproduces_truth_with_sway_and_heave(make_mission):
+    traj = run(make_mission, vehicle(K_V, K_W), rate="100 Hz")
+    d = differences(traj, strapdown(traj))
+    assert d["horizontal_m"].max() < 1e-4
+    assert d["depth_m"].max() < 1e-5
+    assert d["attitude_rad"].max() < 1e-9
+
+
+def test_zero_coefficients_are_bit_identical_to_the_paper_model(make_mission):
+    base = run(make_mission, vehicle(), name="a")
+    zero = run(make_mission, vehicle(0.0, 0.0), name="b")
+    for name in ("t", "lat", "lon", "depth", "att", "vel_n", "vel_b", "rate_b"):
+        np.testing.assert_array_equal(getattr(zero.nav, name), getattr(base.nav, name))
+    np.testing.assert_array_equal(zero.imu.dv_true, base.imu.dv_true)
+    np.testing.assert_array_equal(zero.imu.dtheta_true, base.imu.dtheta_true)
+    assert not base.nav.vel_b[:, 1:].any()
+
+
+@pytest.mark.parametrize("k_v, k_w", [(K_V, K_W), (0.3, -0.05)])
+def test_regression_recovers_known_coefficients_within_3_percent(make_mission, k_v, k_w):
+    traj = run(make_mission, vehicle(k_v, k_w))
+    n = len(traj.nav.t)
+    signals, _ = channel_signals(traj, 0, n)
+    values, stderr, notes = fit_sway_heave(traj, 0, n, signals)
+    assert not notes
+    assert values["k_v"] == pytest.approx(k_v, rel=0.03)
+    assert values["k_w"] == pytest.approx(k_w, rel=0.03)
+    assert 0 <= stderr["k_v"] < 0.01 * abs(k_v) and 0 <= stderr["k_w"] < 0.01 * abs(k_w)
+
+
+def test_without_logged_v_w_the_coefficients_stay_and_a_note_says_so(make_mission):
+    traj = run(make_mission, vehicle())
+    n = len(traj.nav.t)
+    signals, _ = channel_signals(traj, 0, n)
+    values, stderr, notes = fit_sway_heave(traj, 0, n, signals)
+    assert values == {} and stderr == {}
+    assert len(notes) == 2 and "k_v" in notes[0] and "k_w" in notes[1]
+
+
+def test_regress_through_the_origin_and_its_standard_error():
+    rng = np.random.default_rng(1)
+    x = rng.normal(size=4000)
+    y = 0.7 * x + 0.1 * rng.normal(size=4000)
+    k, se = regress(x, y)
+    assert abs(k - 0.7) < 4 * se and se == pytest.approx(0.1 / np.sqrt(4000), rel=0.1)
+    assert all(np.isnan(regress(np.zeros(10), np.ones(10))))
+
+
+def test_vehicle_doc_round_trip_and_zero_terms_not_written():
+    from dataclasses import replace
+
+    from uuvgen.config.loader import validate
+    from uuvgen.config.vehicle import Vehicle
+    from uuvgen.model.params import table2
+
+    paper = table2()
+    doc = paper.to_vehicle_doc()
+    assert "sway" not in doc["yaw"] and "heave" not in doc["pitch"]
+    assert "k_v" not in paper.as_keys() and "k_w" not in paper.as_keys()
+    p = replace(paper, sway=K_V, heave=K_W)
+    doc = p.to_vehicle_doc()
+    assert doc["yaw"]["sway"] == "-0.5 s" and doc["pitch"]["heave"] == K_W
+    back = LaavParams.from_vehicle(validate(Vehicle, doc, "doc"))
+    assert back == p.rounded()
+    assert LaavParams.from_keys(p.as_keys()) == p
