@@ -138,3 +138,14 @@ def test_vehicle_doc_round_trip_and_zero_terms_not_written():
     back = LaavParams.from_vehicle(validate(Vehicle, doc, "doc"))
     assert back == p.rounded()
     assert LaavParams.from_keys(p.as_keys()) == p
+
+
+@pytest.mark.parametrize("k_v, k_w, field", [(1000.0, None, "yaw.sway"), (None, -20.0, "pitch.heave")])
+def test_implausible_coefficients_are_refused_naming_the_field(make_mission, k_v, k_w, field):
+    from uuvgen.config.limits import vehicle_problems
+    from uuvgen.generate import check_inputs
+
+    inputs = load_inputs(make_mission(MANOEUVRES, vehicle=vehicle(k_v, k_w)), imu="none")
+    assert [f for f, _ in vehicle_problems(inputs.vehicle, [2.5])] == [field]
+    with pytest.raises(Exception, match=field.replace(".", r"\.")):
+        check_inputs(inputs)

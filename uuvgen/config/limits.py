@@ -110,6 +110,8 @@ GAIN_MAX = 1e3                      # |K| in SI (1/s per rad; rad per rad)
 EXPONENT_MAX = 10.0                 # |n| in K (u/u_ref)^n
 REFERENCE_SPEED_RANGE = (1e-3, 1e3)  # u_ref, m/s
 TRIM_MAX = 10.0                     # |c| in phi_trim = c u^2, rad/(m/s)^2 (Table 2: 0.0017)
+SWAY_MAX = 100.0                    # |k_v| in v = k_v u r, s (REMUS: ~0.5 s)
+HEAVE_MAX = 10.0                    # |k_w| in w = k_w u theta (REMUS: ~0.1)
 
 
 def vehicle_problems(vehicle: Any, speeds: list[float]) -> list[tuple[str, str]]:
@@ -138,6 +140,8 @@ def vehicle_problems(vehicle: Any, speeds: list[float]) -> list[tuple[str, str]]
             within("roll.recovery (zeta = decay/omega_n)", rec.xi, 0.0, ZETA_MAX, "")
             within("roll.recovery (omega_n = decay/zeta)", rec.wn, *OMEGA_N_RANGE, " rad/s")
     within("roll.trim", abs(vehicle.roll.trim), 0.0, TRIM_MAX, " s^2/m^2 (rad per (m/s)^2)")
+    within("yaw.sway", abs(vehicle.yaw.sway), 0.0, SWAY_MAX, " s (magnitude)")
+    within("pitch.heave", abs(vehicle.pitch.heave), 0.0, HEAVE_MAX, " (magnitude)")
     for ch in ("yaw", "pitch"):
         dyn = getattr(vehicle, ch)
         unit = " 1/s" if ch == "yaw" else ""
