@@ -4,7 +4,8 @@ A plan inferred from a trial (``uuvgen.segment.infer_plan``) holds per segment a
 and a pitch target measured from the trial: the segment's mean (its exact heading change,
 its mean pitch) or its settled value. Driven through a vehicle's second-order channels,
 either is re-created only up to the channel's lag, and the depth only as well as the
-LAAV kinematics (depth rate -u sin theta, no heave) match the vehicle's.
+LAAV kinematics (depth rate -u sin theta, or with the vehicle's heave term
+-u (sin theta - k_w theta cos theta)) match the vehicle's.
 ``retarget_plan`` instead chooses the targets so that the vehicle's response reproduces
 the trial, in least squares:
 
@@ -169,7 +170,7 @@ def retarget_plan(plan: Plan, trajectory: Trajectory, vehicle: Vehicle, *,
         u_model = PiecewiseChannel(span.starts, speeds, [surge] * len(span.starts),
                                    State(start.speed, 0.0)).evaluate(obs.t)[0]
         prior = np.array([seg.pitch for seg in segs])
-        sol = _fit_pitches(pitch, obs, span, u_model, prior, w, ridge)
+        sol = _fit_pitches(pitch, obs, span, u_model, prior, w, ridge, vehicle.pitch.heave)
         for r, v in zip(rows, sol, strict=True):
             r["pitch"] = f"{v * _DEG:.{p.pitch}f} deg"
     return replace(validated_plan(doc, RETARGETED, "retargeted plan"), current=plan.current)
@@ -235,9 +236,12 @@ def _fit_yaw_rates(yaw: Dynamics, obs: _Samples, span: _Span, prior: np.ndarray,
 
 
 def _fit_pitches(pitch: Dynamics, obs: _Samples, span: _Span, u_model: np.ndarray,
-                 prior: np.ndarray, w: dict[str, float], ridge: float) -> np.ndarray:
+                 prior: np.ndarray, w: dict[str, float], ridge: float,
+                 heave: float = 0.0) -> np.ndarray:
     """Pitch targets (rad) fitted to the pitch and the depth, the depth rate
-    -u sin(theta) linearised about the previous solution (two Gauss-Newton passes)."""
+    -u sin(theta) linearised about the previous solution (two Gauss-Newton passes). A
+    vehicle with heave w = k_w u theta (``heave`` = k_w) has the depth rate
+    -u (sin(theta) - k_w theta cos(theta)) (roll neglected: cos(roll) ~ 1)."""
     t, starts = obs.t, span.starts
     free = PiecewiseChannel(starts, np.zeros(len(starts)), [pitch] * len(starts),
                             State(span.start.pitch, 0.0)).evaluate(t)
@@ -246,9 +250,15 @@ def _fit_pitches(pitch: Dynamics, obs: _Samples, span: _Span, u_model: np.ndarra
     th_c = np.zeros(len(t))
     sol = prior
     for _ in range(2):
-        # depth rate -u sin(theta) ~ -u (sin th_c + cos th_c (theta - th_c))
-        cw = u_model * np.cos(th_c)
-        const_rate = -u_model * (np.sin(th_c) - np.cos(th_c) * th_c) - cw * free[0]
+        # depth rate -u g(theta) ~ -u (g(th_c) + g'(th_c) (theta - th_c)), g = sin
+        # (no heave) or sin(theta) - k_w theta cos(theta)
+        if heave == 0.0:
+            g, dg = np.sin(th_c), np.cos(th_c)
+        else:
+            g = np.sin(th_c) - heave * th_c * np.cos(th_c)
+            dg = np.cos(th_c) - heave * (np.cos(th_c) - th_c * np.sin(th_c))
+        cw = u_model * dg
+        const_rate = -u_model * (g - dg * th_c) - cw * free[0]
         # integrals over sample intervals: the exact integral of the basis times the
         # interval's mean weight
         d_int = np.diff(integ, axis=0)
