@@ -31,8 +31,9 @@ def strapdown(traj: Trajectory, measured: bool = False) -> InsResult:
     dtheta = imu.dtheta if measured else imu.dtheta_true
     dv = imu.dv if measured else imu.dv_true
     res = run_ins(dtheta, dv, dt, nav.lat[0], nav.lon[0], nav.depth[0], nav.att[0], nav.vel_n[0],
-                  gravity_model=str(traj.attrs.get("gravity_model", "constant")),
-                  gravity_constant=float(traj.attrs.get("gravity_constant", earth.G_PAPER)))
+                  gravity_model=traj.gravity_model or "constant",
+                  gravity_constant=(earth.G_PAPER if traj.gravity_constant is None
+                                    else traj.gravity_constant))
     res.t = res.t + nav.t[0]
     return res
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 
 from uuvgen.cli.common import cli_quantity, console, guarded, print_json, show_progress
-from uuvgen.cli.flags import option, parameters
+from uuvgen.cli.flags import parameters
 
 HELP = """Export a trajectory into the formats INS and SLAM tools read.
 
@@ -60,9 +60,8 @@ def register(app: typer.Typer) -> None:
         from uuvgen.io.artefact import read_trajectory
         from uuvgen.io.export import check_export_path, export, get_format, resolve_frame
 
-        with option("--format"):
+        with parameters({"format": "--format", "frame": "--frame"}):
             spec = get_format(fmt.lower())
-        with option("--frame"):
             frame = resolve_frame(spec, frame)  # fail before reading the artefact
         check_export_path(output, spec.layout, force)
         t0, t1 = cli_quantity(t_from, "s", "--from"), cli_quantity(t_to, "s", "--to")

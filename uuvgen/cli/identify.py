@@ -209,14 +209,12 @@ FLAGS = {"t_from": "--from", "t_to": "--to", "optimizer": "--optimizer", "seed":
 
 def _run(ident, traj, segset, quiet: bool, fit_args: dict):
     from uuvgen.cli.common import show_progress as _sp
-    from uuvgen.errors import ParameterError
+    from uuvgen.cli.flags import parameters
 
-    try:
+    with parameters(FLAGS):
         if quiet or not _sp():
             return ident.fit(traj, segset, **fit_args)
         return _fit_with_progress(ident, traj, segset, fit_args)
-    except ParameterError as exc:
-        raise exc.renamed(FLAGS) from None
 
 
 def _fit_with_progress(ident, traj, segset, fit_args: dict):

@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 
 from uuvgen.cli.common import guarded, print_json
-from uuvgen.cli.flags import option
+from uuvgen.cli.flags import parameters
 
 HELP = """Draw the standard figures of an artefact into an image.
 
@@ -65,7 +65,7 @@ def register(app: typer.Typer) -> None:
             raise UsageError(f"--dpi: expected 10..1200 (got {dpi})")
         out = check_output_path(output, force)
         fmt = image_format(out, None)
-        with option("--kind"):
+        with parameters({"kind": "--kind"}):
             resolve_kind(kind, artefact_kind(artefact), artefact)  # fail before drawing anything
         from uuvgen.io.export import publish
 

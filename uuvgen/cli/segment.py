@@ -10,7 +10,7 @@ from typing import Any
 import typer
 
 from uuvgen.cli.common import cli_quantity, console, guarded, print_json, show_progress
-from uuvgen.cli.flags import option, parameters
+from uuvgen.cli.flags import parameters
 from uuvgen.errors import UsageError
 
 HELP = """Cut a trial into motion segments (paper Sec. 3.1): speed change points by GPR,
@@ -163,9 +163,8 @@ def _check_outputs(output: Path | None, plan: Path | None, plot: Path | None, as
 def _check_plan_options(o: dict[str, Any]) -> None:
     from uuvgen.segment.plan import check_targets
 
-    with option("--yaw-targets"):
+    with parameters({"yaw_targets": "--yaw-targets", "pitch_targets": "--pitch-targets"}):
         check_targets("yaw_targets", o["yaw_targets"])
-    with option("--pitch-targets"):
         check_targets("pitch_targets", o["pitch_targets"])
     if o["vehicle"] is not None and o["plan"] is None:
         raise UsageError("--vehicle: only with --plan")

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uuvgen.errors import InputError, UsageError
+from uuvgen.errors import InputError, ParameterError, UsageError
 
 ALIASES = {"fig8": "imu", "fig9": "avp", "fig10": "position", "fig11": "evaluation",
            "fig4": "segments", "fig5": "segments", "fig7": "identification", "all": "trajectory"}
@@ -54,12 +54,13 @@ def resolve_kind(kind: str | None, artefact: str, path) -> str:
         return KINDS[artefact][0]
     k = ALIASES.get(kind.lower(), kind.lower())
     if k not in ALL_KINDS:
-        raise UsageError(f"unknown figure {kind!r}; expected one of "
-                         f"{', '.join(('auto',) + ALL_KINDS)}")
+        raise ParameterError("kind", f"unknown figure {kind!r}; expected one of "
+                             f"{', '.join(('auto',) + ALL_KINDS)}")
     if k not in KINDS[artefact]:
         owner = next(a for a, ks in KINDS.items() if k in ks)
-        raise UsageError(f"figure {k} needs {_a(owner)} artefact; {path} is "
-                         f"{_a(artefact)} artefact (its figures: {', '.join(KINDS[artefact])})")
+        raise ParameterError("kind", f"figure {k} needs {_a(owner)} artefact; {path} is "
+                             f"{_a(artefact)} artefact (its figures: "
+                             f"{', '.join(KINDS[artefact])})")
     return k
 
 

@@ -52,7 +52,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from uuvgen.data import Nav, Trajectory
-from uuvgen.errors import InputError, UsageError
+from uuvgen.errors import InputError, ParameterError
 from uuvgen.segment.current import CurrentEstimate, estimate_current, heading_axis
 from uuvgen.segment.records import SegmentSet
 from uuvgen.units import RAD2DEG
@@ -267,7 +267,7 @@ def _estimate(nav: Nav, i0: int, i1: int) -> CurrentEstimate | None:
 def check_targets(name: str, value: str) -> None:
     """``value`` of the target kind ``name`` must be one of ``TARGETS``."""
     if value not in TARGETS:
-        raise UsageError(f"{name} must be {' or '.join(TARGETS)} (got {value!r})")
+        raise ParameterError(name, f"must be {' or '.join(TARGETS)} (got {value!r})")
 
 
 def _cuts(segments: SegmentSet, t: np.ndarray, merge_s: float) -> list[int]:

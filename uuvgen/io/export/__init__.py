@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from uuvgen.data import Trajectory
-from uuvgen.errors import InputError, UsageError
+from uuvgen.errors import InputError, ParameterError, UsageError
 from uuvgen.io.export.common import MARKER, imu_spec, provenance, write_marker
 
 __all__ = ["FORMATS", "MARKER", "ExportFormat", "ExportResult", "check_export_path", "export",
@@ -104,8 +104,8 @@ def get_format(name: str) -> ExportFormat:
     try:
         return FORMATS[name]
     except KeyError:
-        raise UsageError(f"unknown format {name!r}; expected one of "
-                         f"{', '.join(FORMATS)}") from None
+        raise ParameterError("format", f"unknown format {name!r}; expected one of "
+                             f"{', '.join(FORMATS)}") from None
 
 
 # --------------------------------------------------------------------------------------
@@ -145,8 +145,8 @@ def resolve_frame(spec: ExportFormat, frame: str | None) -> str:
         return spec.frames[0]
     f = frame.lower()
     if f not in spec.frames:
-        raise UsageError(f"format {spec.name} is written in {' or '.join(spec.frames)} "
-                         f"frames (got frame {frame!r})")
+        raise ParameterError("frame", f"format {spec.name} is written in "
+                             f"{' or '.join(spec.frames)} frames (got frame {frame!r})")
     return f
 
 
