@@ -1,0 +1,167 @@
+"""The error state of the reference filter and its linear dynamics (psi-angle form, NED).
+
+Errors are *computed minus true* throughout:
+
+    C~_b^n = (I - [phi x]) C_b^n        phi   attitude error, n frame (rad)
+    dv     = v~^n - v^n                 (m/s), NED
+    dr     = r~ - r                     (m), north, east, down at the vehicle
+    db_g   = b^_g - b_g                 gyro bias estimate minus true (rad/s)
+    db_a   = b^_a - b_a                 accelerometer bias estimate minus true (m/s^2)
+
+and, when the IMU spec has a Gauss-Markov bias (bias instability with a correlation time),
+a second bias block per sensor for it (the constant and turn-on parts stay random constants):
+15 states, or 21. The INS integrates the increments minus the bias estimates, so its rate
+error is -(db_g + db_g,GM) and its specific-force error -(db_a + db_a,GM).
+
+Continuous dynamics (Titterton & Weston 2004, Sec. 12.3; Groves 2013, Sec. 14.2.4; the same
+model as PSINS's ``kfft15``, written for NED and metres):
+
+    phi'  = -w_in x phi + dw_in(dv, dr) + C_b^n db_g
+    dv'   = f^n x phi - (2 w_ie + w_en) x dv - (2 dw_ie(dr) + dw_en(dv, dr)) x v
+            - C_b^n db_a + dg(dr)
+    dr'   = dv
+    db'   = 0 (+ rate random walk),    db_GM' = -db_GM / Tc (+ its driving noise)
+
+with dw_ie = [-W sin L, 0, -W cos L] dL, dw_en from w_en = [v_E/(R_N+h), -v_N/(R_M+h),
+-v_E tan L/(R_N+h)], dL = dr_N / (R_M + h), and dg_D = 2 g dr_D / R for the normal-gravity
+models (0 for the constant gravity the paper uses). Terms of relative size v/R in the
+position-to-position block are dropped (1e-7 for a UUV).
+
+Discretisation over an interval T with F held at the interval's state:
+Phi = I + F T + (F T)^2 / 2 and Q_d = (Phi G Q G^T Phi^T + G Q G^T) T / 2 (trapezoid).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from uuvgen.nav import earth
+
+ATT = slice(0, 3)
+VEL = slice(3, 6)
+POS = slice(6, 9)
+GYRO = slice(9, 12)
+ACCEL = slice(12, 15)
+GYRO_GM = slice(15, 18)
+ACCEL_GM = slice(18, 21)
+NAV = slice(0, 9)   # the navigation states scored by NEES
+
+STATE_NAMES = ("phi_n", "phi_e", "phi_d", "dv_n", "dv_e", "dv_d", "dr_n", "dr_e", "dr_d",
+               "dbg_x", "dbg_y", "dbg_z", "dba_x", "dba_y", "dba_z",
+               "dbg_gm_x", "dbg_gm_y", "dbg_gm_z", "dba_gm_x", "dba_gm_y", "dba_gm_z")
+STATE_UNITS = ("rad",) * 3 + ("m/s",) * 3 + ("m",) * 3 + ("rad/s",) * 3 + ("m/s^2",) * 3 \
+    + ("rad/s",) * 3 + ("m/s^2",) * 3
+
+
+def skew(v) -> np.ndarray:
+    """[v x], the cross-product matrix."""
+    x, y, z = v
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+@dataclass(frozen=True)
+class ProcessNoise:
+    """Power spectral densities of the IMU's random errors, per body axis (SI).
+
+    ``arw`` (rad/s^0.5) and ``vrw`` (m/s^1.5) drive phi and dv; ``rrw`` (rad/s^1.5) and
+    ``arrw`` (m/s^2.5) drive the constant bias blocks; the Gauss-Markov blocks have std
+    ``gm_gyro``/``gm_accel`` and correlation times ``tc_gyro``/``tc_accel`` (s), driven by
+    2 sigma^2 / Tc. A zero ``tc_*`` means no Gauss-Markov block (15 states)."""
+
+    arw: np.ndarray
+    vrw: np.ndarray
+    rrw: np.ndarray
+    arrw: np.ndarray
+    gm_gyro: np.ndarray
+    gm_accel: np.ndarray
+    tc_gyro: np.ndarray
+    tc_accel: np.ndarray
+
+    @property
+    def gauss_markov(self) -> bool:
+        return bool(np.any(self.tc_gyro > 0) or np.any(self.tc_accel > 0))
+
+    @property
+    def dim(self) -> int:
+        return 21 if self.gauss_markov else 15
+
+
+def earth_rates(lat: float, height_m: float, vel_n) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """w_ie^n, w_en^n (rad/s) and R_M + h, R_N + h (m) at a state."""
+    r_m, r_n = earth.radii(lat)
+    rmh, rnh = float(r_m) + height_m, float(r_n) + height_m
+    sl, cl = math.sin(lat), math.cos(lat)
+    w_ie = np.array([earth.OMEGA_IE * cl, 0.0, -earth.OMEGA_IE * sl])
+    vn, ve, _ = vel_n
+    w_en = np.array([ve / rnh, -vn / rmh, -ve * sl / cl / rnh])
+    return w_ie, w_en, rmh, rnh
+
+
+def system_matrix(dim: int, lat: float, height_m: float, vel_n, c_bn: np.ndarray, f_n,
+                  noise: ProcessNoise, gravity_gradient: float) -> np.ndarray:
+    """F of the error dynamics (module doc) at a state; ``gravity_gradient`` is dg_D/dr_D
+    (1/s^2): 2 g / R, or 0 for constant gravity."""
+    w_ie, w_en, rmh, rnh = earth_rates(lat, height_m, vel_n)
+    vn, ve, _ = vel_n
+    sl, cl = math.sin(lat), math.cos(lat)
+    tl = sl / cl
+    w = earth.OMEGA_IE
+    # d w_en / d dv and d w_in / d dr (only dr_N, through dL = dr_N / (R_M + h)).
+    m_v = np.array([[0.0, 1.0 / rnh, 0.0], [-1.0 / rmh, 0.0, 0.0], [0.0, -tl / rnh, 0.0]])
+    m_ie_r = np.zeros((3, 3))
+    m_ie_r[:, 0] = np.array([-w * sl, 0.0, -w * cl]) / rmh
+    m_en_r = np.zeros((3, 3))
+    m_en_r[2, 0] = -ve / (rnh * cl * cl) / rmh
+    f = np.zeros((dim, dim))
+    f[ATT, ATT] = -skew(w_ie + w_en)
+    f[ATT, VEL] = m_v
+    f[ATT, POS] = m_ie_r + m_en_r
+    f[ATT, GYRO] = c_bn
+    v = np.asarray(vel_n, float)
+    f[VEL, ATT] = skew(f_n)
+    f[VEL, VEL] = -skew(2.0 * w_ie + w_en) + skew(v) @ m_v
+    f[VEL, POS] = skew(v) @ (2.0 * m_ie_r + m_en_r)
+    f[VEL.start + 2, POS.start + 2] += gravity_gradient
+    f[VEL, ACCEL] = -c_bn
+    f[POS, VEL] = np.eye(3)
+    if dim == 21:
+        f[ATT, GYRO_GM] = c_bn
+        f[VEL, ACCEL_GM] = -c_bn
+        with np.errstate(divide="ignore"):
+            f[GYRO_GM, GYRO_GM] = np.diag(np.where(noise.tc_gyro > 0, -1.0 / noise.tc_gyro, 0.0))
+            f[ACCEL_GM, ACCEL_GM] = np.diag(np.where(noise.tc_accel > 0, -1.0 / noise.tc_accel,
+                                                     0.0))
+    return f
+
+
+def noise_matrix(dim: int, c_bn: np.ndarray, noise: ProcessNoise) -> np.ndarray:
+    """G Q G^T: the continuous process noise in the error state (per second)."""
+    q = np.zeros((dim, dim))
+    q[ATT, ATT] = c_bn @ np.diag(noise.arw ** 2) @ c_bn.T
+    q[VEL, VEL] = c_bn @ np.diag(noise.vrw ** 2) @ c_bn.T
+    q[GYRO, GYRO] = np.diag(noise.rrw ** 2)
+    q[ACCEL, ACCEL] = np.diag(noise.arrw ** 2)
+    if dim == 21:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            q[GYRO_GM, GYRO_GM] = np.diag(np.where(noise.tc_gyro > 0, 2.0 * noise.gm_gyro ** 2
+                                                   / noise.tc_gyro, 0.0))
+            q[ACCEL_GM, ACCEL_GM] = np.diag(np.where(noise.tc_accel > 0, 2.0 * noise.gm_accel ** 2
+                                                     / noise.tc_accel, 0.0))
+    return q
+
+
+def discretise(f: np.ndarray, q: np.ndarray, interval_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Phi and Q_d over ``interval_s`` (module doc)."""
+    ft = f * interval_s
+    phi = np.eye(len(f)) + ft + 0.5 * ft @ ft
+    qd = 0.5 * (phi @ q @ phi.T + q) * interval_s
+    return phi, qd
+
+
+def attitude_error(c_bn_est: np.ndarray, c_bn_true: np.ndarray) -> np.ndarray:
+    """phi with C~ = (I - [phi x]) C: the attitude error of an estimate (rad, n frame)."""
+    e = c_bn_est @ c_bn_true.T   # = I - [phi x] to first order
+    return -0.5 * np.array([e[2, 1] - e[1, 2], e[0, 2] - e[2, 0], e[1, 0] - e[0, 1]])

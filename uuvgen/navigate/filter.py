@@ -1,0 +1,307 @@
+"""The reference filter: an error-state (indirect) extended Kalman filter with feedback,
+around the project's strapdown INS (``nav.strapdown.Strapdown``).
+
+Between aiding epochs the INS integrates the IMU increments minus the current bias
+estimates, block by block (the INS's carry spans blocks, so an unaided run is the INS's own
+bits); the covariance is propagated once per epoch over the accumulated interval
+(``errorstate.discretise``), not at every IMU sample. A measurement stamped at t is used at
+the first IMU sample at or after t; one that is valid earlier (latency, acoustic travel) is
+compared with the INS carried back to its time of validity (``measurements.position_fix``).
+Each measurement is one update: its normalised innovation squared (NIS) r^T S^-1 r is
+tested against the chi-square quantile of ``gate_probability`` for its dimension; outside,
+it is rejected and reported (``accepted`` False), never silently dropped. After each
+accepted update the estimated error is fed back (attitude, velocity, position, biases) and
+the error state returns to zero (Joseph form for the covariance).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.stats import chi2
+
+from uuvgen.nav import earth
+from uuvgen.nav.rotation import dcm_from_quat, euler_from_quat, quat_from_rotvec, quat_mul
+from uuvgen.nav.strapdown import Strapdown
+from uuvgen.navigate import measurements as meas
+from uuvgen.navigate.errorstate import (ACCEL, ACCEL_GM, ATT, GYRO, GYRO_GM, POS, VEL,
+                                        ProcessNoise, discretise, noise_matrix, system_matrix)
+
+KINDS = ("dvl", "depth", "fix", "horizontal_fix", "heading")
+MAX_PROPAGATION_S = 1.0
+"""Longest interval the covariance is propagated over in one step (s): an unaided stretch is
+cut into steps of at most this, so the second-order transition matrix stays accurate."""
+
+
+@dataclass
+class Aiding:
+    """One sensor's measurements, ready for the filter.
+
+    ``kind``: ``dvl`` (z: velocity over ground of the DVL point, DVL axes, m/s; ``mount`` is
+    C_b^s), ``depth`` (z: m), ``fix`` / ``horizontal_fix`` (z: lat, lon (rad), depth (m)),
+    ``heading`` (z: rad). ``t`` are the time stamps, ``t_valid`` the times the measurements
+    are valid at (s); ``cov`` the noise covariance, one (m, m) for all or (n, m, m)."""
+
+    name: str
+    kind: str
+    t: np.ndarray
+    t_valid: np.ndarray
+    z: np.ndarray
+    cov: np.ndarray
+    lever_b: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    mount: np.ndarray = field(default_factory=lambda: np.eye(3))
+    gate: bool = True
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"aiding {self.name!r}: kind must be one of {', '.join(KINDS)}")
+        self.z = np.asarray(self.z, float).reshape(len(self.t), -1)
+
+    def cov_at(self, j: int) -> np.ndarray:
+        return self.cov[j] if self.cov.ndim == 3 else self.cov
+
+
+@dataclass
+class Innovations:
+    """Per sensor: the epoch of each measurement, its residual, the diagonal of its
+    innovation covariance S, NIS, and whether the gate accepted it."""
+
+    t: list = field(default_factory=list)
+    residual: list = field(default_factory=list)
+    s_diag: list = field(default_factory=list)
+    nis: list = field(default_factory=list)
+    accepted: list = field(default_factory=list)
+    dim: int = 0
+
+
+@dataclass
+class FilterResult:
+    t: np.ndarray            # IMU sample times (M+1,)
+    lat: np.ndarray
+    lon: np.ndarray
+    depth: np.ndarray
+    att: np.ndarray          # roll, pitch, heading (rad)
+    vel_n: np.ndarray
+    epoch_t: np.ndarray      # aiding epochs (s)
+    epoch_index: np.ndarray  # their IMU sample indices
+    sigma: np.ndarray        # (epochs, dim) posterior standard deviations
+    gyro_bias: np.ndarray    # (epochs, 3) estimated total gyro bias (rad/s)
+    accel_bias: np.ndarray   # (epochs, 3) (m/s^2)
+    innovations: dict[str, Innovations]
+    dim: int
+    covariance_nav: np.ndarray  # (epochs, 9, 9) posterior covariance of phi, dv, dr
+
+
+def _epochs(aiding: list[Aiding], t0: float, dt: float, m: int):
+    """(epoch index, sensor number, sample number) of every measurement, in time order."""
+    rows = []
+    for s, a in enumerate(aiding):
+        k = np.ceil((np.asarray(a.t, float) - t0) / dt - 1e-6).astype(np.int64)
+        ok = (k >= 0) & (k <= m) & np.all(np.isfinite(a.z), axis=1)
+        for j in np.flatnonzero(ok):
+            rows.append((int(k[j]), s, int(j)))
+    rows.sort()
+    return rows
+
+
+class ReferenceFilter:
+    """The filter's state and its steps; ``run`` is the whole pass (module doc)."""
+
+    def __init__(self, dt: float, t0: float, init, p0_sigma: np.ndarray, noise: ProcessNoise,
+                 gravity_model: str = "constant", gravity_constant: float = earth.G_PAPER,
+                 gate_probability: float = 0.9999):
+        lat0, lon0, depth0, att0, vel0 = init
+        self.dt, self.t0 = float(dt), float(t0)
+        self.ins = Strapdown(dt, lat0, lon0, depth0, att0, vel0, gravity_model, gravity_constant)
+        self.noise = noise
+        self.dim = noise.dim
+        self.p = np.diag(np.asarray(p0_sigma, float)[: self.dim] ** 2)
+        self.bias_g = np.zeros(3)
+        self.bias_a = np.zeros(3)
+        self.bias_g_gm = np.zeros(3)
+        self.bias_a_gm = np.zeros(3)
+        self.gate_probability = gate_probability
+        self.gravity_gradient = 0.0 if gravity_model == "constant" else \
+            2.0 * gravity_constant / earth.A_M
+        self._chi2: dict[int, float] = {}
+        self._last_rate = np.zeros(3)   # bias-corrected w_ib^b at the current sample (rad/s)
+        self._prev_rate = np.zeros(3)   # mean rate of the last interval (rad/s)
+
+    # -- propagation -----------------------------------------------------------------------
+    def propagate(self, dtheta: np.ndarray, dv: np.ndarray):
+        """INS over a block of increments (bias-corrected here) and the covariance over the
+        block's interval; returns the INS rows."""
+        n = len(dtheta)
+        bg = self.bias_g + self.bias_g_gm
+        ba = self.bias_a + self.bias_a_gm
+        rows = self.ins.advance(dtheta - bg * self.dt, dv - ba * self.dt)
+        interval = n * self.dt
+        c_bn = dcm_from_quat(np.asarray(self.ins.q))
+        f_n = c_bn @ ((dv.sum(axis=0) / interval) - ba)
+        f = system_matrix(self.dim, self.ins.lat, -self.ins.depth, self.ins.vel, c_bn, f_n,
+                          self.noise, self.gravity_gradient)
+        q = noise_matrix(self.dim, c_bn, self.noise)
+        phi, qd = discretise(f, q, interval)
+        self.p = phi @ self.p @ phi.T + qd
+        if self.dim == 21:   # the Gauss-Markov estimates decay with their correlation time
+            with np.errstate(divide="ignore"):
+                self.bias_g_gm *= np.where(self.noise.tc_gyro > 0,
+                                           np.exp(-interval / self.noise.tc_gyro), 1.0)
+                self.bias_a_gm *= np.where(self.noise.tc_accel > 0,
+                                           np.exp(-interval / self.noise.tc_accel), 1.0)
+        last = dtheta[-1] / self.dt - bg
+        prev = (dtheta[-2] / self.dt - bg) if n > 1 else self._prev_rate
+        # w_ib^b at the block's end, extrapolated from the last two interval means
+        self._last_rate = 1.5 * last - 0.5 * prev
+        self._prev_rate = last
+        return rows
+
+    # -- update ----------------------------------------------------------------------------
+    def threshold(self, m: int) -> float:
+        if m not in self._chi2:
+            self._chi2[m] = float(chi2.ppf(self.gate_probability, m))
+        return self._chi2[m]
+
+    def update(self, res: meas.Residual, gate: bool) -> tuple[float, np.ndarray, bool]:
+        """One measurement: NIS, diag(S), accepted; feeds the correction back when accepted."""
+        h, r = res.h, res.r
+        ph = self.p @ h.T
+        s = h @ ph + res.cov
+        s_inv_r = np.linalg.solve(s, r)
+        nis = float(r @ s_inv_r)
+        accepted = not (gate and nis > self.threshold(len(r)))
+        if accepted:
+            k = ph @ np.linalg.inv(s)
+            dx = k @ r
+            ikh = np.eye(self.dim) - k @ h
+            self.p = ikh @ self.p @ ikh.T + k @ res.cov @ k.T
+            self.p = 0.5 * (self.p + self.p.T)
+            self.feedback(dx)
+        return nis, np.diag(s).copy(), accepted
+
+    def feedback(self, dx: np.ndarray) -> None:
+        """Remove the estimated error (computed minus true) from the INS and the biases."""
+        ins = self.ins
+        phi = dx[ATT]
+        ins.q = quat_mul(quat_from_rotvec(float(phi[0]), float(phi[1]), float(phi[2])), ins.q)
+        dv = dx[VEL]
+        ins.vel = tuple(float(a - b) for a, b in zip(ins.vel, dv, strict=True))
+        ins.prev_vel = tuple(float(a - b) for a, b in zip(ins.prev_vel, dv, strict=True))
+        r_m, r_n = earth.radii(ins.lat)
+        h = -ins.depth
+        ins.lat = float(ins.lat - dx[POS.start] / (float(r_m) + h))
+        ins.lon = float(ins.lon - dx[POS.start + 1] / ((float(r_n) + h) * math.cos(ins.lat)))
+        ins.depth = float(ins.depth - dx[POS.start + 2])
+        self.bias_g = self.bias_g - dx[GYRO]
+        self.bias_a = self.bias_a - dx[ACCEL]
+        if self.dim == 21:
+            self.bias_g_gm = self.bias_g_gm - dx[GYRO_GM]
+            self.bias_a_gm = self.bias_a_gm - dx[ACCEL_GM]
+
+    # -- measurement models at the current state ----------------------------------------------
+    def residual(self, a: Aiding, j: int, k: int, hist) -> meas.Residual:
+        c_bn = dcm_from_quat(np.asarray(self.ins.q))
+        z = a.z[j]
+        cov = a.cov_at(j)
+        if a.kind == "dvl":
+            w_ie, w_en = _w_in(self.ins.lat, -self.ins.depth, self.ins.vel)
+            w_nb = self._last_rate - c_bn.T @ (w_ie + w_en)
+            return meas.dvl_bottom_track(self.dim, c_bn, np.asarray(self.ins.vel), w_nb,
+                                         a.lever_b, a.mount, z, cov)
+        if a.kind == "depth":
+            return meas.depth_of_point(self.dim, c_bn, self.ins.depth, a.lever_b, float(z[0]),
+                                       float(cov.reshape(-1)[0]))
+        if a.kind == "heading":
+            return meas.heading(self.dim, c_bn, float(z[0]), float(cov.reshape(-1)[0]))
+        # fixes: the INS carried back to the time of validity by its own displacement
+        kv = int(round((a.t_valid[j] - self.t0) / self.dt))
+        kv = min(max(kv, 0), k)
+        lat_h, lon_h, dep_h = hist
+        r_m, r_n = earth.radii(self.ins.lat)
+        h = -self.ins.depth
+        back_n = (lat_h[k] - lat_h[kv]) * (float(r_m) + h)
+        back_e = (lon_h[k] - lon_h[kv]) * (float(r_n) + h) * math.cos(self.ins.lat)
+        back_d = dep_h[k] - dep_h[kv]
+        off = np.array([(self.ins.lat - z[0]) * (float(r_m) + h) - back_n,
+                        (self.ins.lon - z[1]) * (float(r_n) + h) * math.cos(self.ins.lat) - back_e,
+                        self.ins.depth - z[2] - back_d])
+        tau = (self.t0 + k * self.dt) - float(a.t_valid[j])
+        fn = meas.position_fix if a.kind == "fix" else meas.horizontal_fix
+        return fn(self.dim, c_bn, off, a.lever_b, tau, cov)
+
+
+def _w_in(lat: float, height_m: float, vel):
+    from uuvgen.navigate.errorstate import earth_rates
+
+    w_ie, w_en, _, _ = earth_rates(lat, height_m, vel)
+    return w_ie, w_en
+
+
+def run(dtheta: np.ndarray, dv: np.ndarray, dt: float, t0: float, init, p0_sigma: np.ndarray,
+        noise: ProcessNoise, aiding: list[Aiding], gravity_model: str = "constant",
+        gravity_constant: float = earth.G_PAPER, gate_probability: float = 0.9999
+        ) -> FilterResult:
+    """The whole pass over an IMU record (M increments) with its aiding (module doc)."""
+    m = len(dtheta)
+    flt = ReferenceFilter(dt, t0, init, p0_sigma, noise, gravity_model, gravity_constant,
+                          gate_probability)
+    lat = np.empty(m + 1)
+    lon = np.empty(m + 1)
+    dep = np.empty(m + 1)
+    qs = np.empty((m + 1, 4))
+    vel = np.empty((m + 1, 3))
+
+    def store(k: int) -> None:
+        lat[k], lon[k], dep[k] = flt.ins.lat, flt.ins.lon, flt.ins.depth
+        qs[k] = flt.ins.q
+        vel[k] = flt.ins.vel
+
+    max_steps = max(1, int(MAX_PROPAGATION_S / dt + 1e-9))
+
+    def advance(k0: int, k1: int) -> None:
+        for a0 in range(k0, k1, max_steps):
+            a1 = min(a0 + max_steps, k1)
+            la, lo, de, q, v = flt.propagate(dtheta[a0:a1], dv[a0:a1])
+            lat[a0 + 1:a1 + 1], lon[a0 + 1:a1 + 1], dep[a0 + 1:a1 + 1] = la, lo, de
+            qs[a0 + 1:a1 + 1], vel[a0 + 1:a1 + 1] = q, v
+
+    store(0)
+    inn = {a.name: Innovations(dim=a.z.shape[1]) for a in aiding}
+    ep_k: list[int] = []
+    sig: list[np.ndarray] = []
+    pnav: list[np.ndarray] = []
+    bg: list[np.ndarray] = []
+    ba: list[np.ndarray] = []
+    k_prev = 0
+    events = _epochs(aiding, t0, dt, m)
+    for i, (k, s, j) in enumerate(events):
+        if k > k_prev:
+            advance(k_prev, k)
+            k_prev = k
+        a = aiding[s]
+        res = flt.residual(a, j, k, (lat, lon, dep))
+        nis, s_diag, ok = flt.update(res, a.gate)
+        rec = inn[a.name]
+        rec.t.append(t0 + k * dt)
+        rec.residual.append(res.r)
+        rec.s_diag.append(s_diag)
+        rec.nis.append(nis)
+        rec.accepted.append(ok)
+        last_at_epoch = i + 1 == len(events) or events[i + 1][0] != k
+        if last_at_epoch:
+            store(k)
+            ep_k.append(k)
+            sig.append(np.sqrt(np.diag(flt.p)))
+            pnav.append(flt.p[:9, :9].copy())
+            bg.append(flt.bias_g + flt.bias_g_gm)
+            ba.append(flt.bias_a + flt.bias_a_gm)
+    advance(k_prev, m)
+    epoch_index = np.asarray(ep_k, dtype=np.int64)
+    return FilterResult(
+        t=t0 + np.arange(m + 1) * dt, lat=lat, lon=lon, depth=dep, att=euler_from_quat(qs),
+        vel_n=vel, epoch_t=t0 + epoch_index * dt, epoch_index=epoch_index,
+        sigma=np.array(sig).reshape(-1, flt.dim), gyro_bias=np.array(bg).reshape(-1, 3),
+        accel_bias=np.array(ba).reshape(-1, 3), innovations=inn, dim=flt.dim,
+        covariance_nav=np.array(pnav).reshape(-1, 9, 9))
