@@ -90,67 +90,105 @@ class ProcessNoise:
 
 
 def earth_rates(lat: float, height_m: float, vel_n) -> tuple[np.ndarray, np.ndarray, float, float]:
-    """w_ie^n, w_en^n (rad/s) and R_M + h, R_N + h (m) at a state."""
-    r_m, r_n = earth.radii(lat)
-    rmh, rnh = float(r_m) + height_m, float(r_n) + height_m
+    """w_ie^n, w_en^n (rad/s) and R_M + h, R_N + h (m) at a state (Python floats inside: this
+    runs once per aiding epoch)."""
     sl, cl = math.sin(lat), math.cos(lat)
+    wr = 1.0 - earth.E2 * sl * sl
+    r_n = earth.A_M / math.sqrt(wr)
+    r_m = r_n * (1.0 - earth.E2) / wr
+    rmh, rnh = r_m + height_m, r_n + height_m
     w_ie = np.array([earth.OMEGA_IE * cl, 0.0, -earth.OMEGA_IE * sl])
-    vn, ve, _ = vel_n
+    vn, ve = float(vel_n[0]), float(vel_n[1])
     w_en = np.array([ve / rnh, -vn / rmh, -ve * sl / cl / rnh])
     return w_ie, w_en, rmh, rnh
+
+
+class ErrorModel:
+    """F and G Q G^T of the error dynamics (module doc) for one IMU's noise; the constant
+    blocks are built once, the state-dependent ones at each call."""
+
+    def __init__(self, noise: ProcessNoise, gravity_gradient: float, extra: int = 0):
+        self.noise = noise
+        self.dim = dim = noise.dim + extra   # extra states (sensor errors) are random constants
+        self.gravity_gradient = gravity_gradient
+        f = np.zeros((dim, dim))
+        f[POS, VEL] = np.eye(3)
+        if noise.dim == 21:
+            f[GYRO_GM, GYRO_GM] = np.diag(_inverse_or_zero(noise.tc_gyro) * -1.0)
+            f[ACCEL_GM, ACCEL_GM] = np.diag(_inverse_or_zero(noise.tc_accel) * -1.0)
+        self._f0 = f
+        q = np.zeros((dim, dim))
+        q[GYRO, GYRO] = np.diag(noise.rrw ** 2)
+        q[ACCEL, ACCEL] = np.diag(noise.arrw ** 2)
+        if noise.dim == 21:
+            q[GYRO_GM, GYRO_GM] = np.diag(2.0 * noise.gm_gyro ** 2 * _inverse_or_zero(noise.tc_gyro))
+            q[ACCEL_GM, ACCEL_GM] = np.diag(2.0 * noise.gm_accel ** 2
+                                            * _inverse_or_zero(noise.tc_accel))
+        # white noise equal on the three axes is invariant under C_b^n: C a^2 I C^T = a^2 I
+        self._isotropic = bool(np.all(noise.arw == noise.arw[0]) and np.all(noise.vrw == noise.vrw[0]))
+        if self._isotropic:
+            q[ATT, ATT] = np.eye(3) * noise.arw[0] ** 2
+            q[VEL, VEL] = np.eye(3) * noise.vrw[0] ** 2
+        self._q0 = q
+
+    def system(self, lat: float, height_m: float, vel_n, c_bn: np.ndarray, f_n) -> np.ndarray:
+        """F at a state: ``c_bn`` the computed C_b^n, ``f_n`` the specific force (m/s^2)."""
+        w_ie, w_en, rmh, rnh = earth_rates(lat, height_m, vel_n)
+        ve = float(vel_n[1])
+        sl, cl = math.sin(lat), math.cos(lat)
+        w = earth.OMEGA_IE
+        # d w_en / d dv and d w_in / d dr (only dr_N matters, through dL = dr_N / (R_M + h))
+        m_v = np.array([[0.0, 1.0 / rnh, 0.0], [-1.0 / rmh, 0.0, 0.0], [0.0, -sl / cl / rnh, 0.0]])
+        m_ie_r = np.zeros((3, 3))
+        m_ie_r[0, 0] = -w * sl / rmh
+        m_ie_r[2, 0] = -w * cl / rmh
+        m_en_r = np.zeros((3, 3))
+        m_en_r[2, 0] = -ve / (rnh * cl * cl) / rmh
+        f = self._f0.copy()
+        sv = skew(vel_n)
+        f[ATT, ATT] = -skew(w_ie + w_en)
+        f[ATT, VEL] = m_v
+        f[ATT, POS] = m_ie_r + m_en_r
+        f[ATT, GYRO] = c_bn
+        f[VEL, ATT] = skew(f_n)
+        f[VEL, VEL] = sv @ m_v - skew(2.0 * w_ie + w_en)
+        f[VEL, POS] = sv @ (2.0 * m_ie_r + m_en_r)
+        f[VEL.start + 2, POS.start + 2] += self.gravity_gradient
+        f[VEL, ACCEL] = -c_bn
+        if self.noise.dim == 21:
+            f[ATT, GYRO_GM] = c_bn
+            f[VEL, ACCEL_GM] = -c_bn
+        return f
+
+    def noise_density(self, c_bn: np.ndarray) -> np.ndarray:
+        """G Q G^T: the continuous process noise in the error state (per second)."""
+        if self._isotropic:
+            return self._q0
+        q = self._q0.copy()
+        q[ATT, ATT] = c_bn @ np.diag(self.noise.arw ** 2) @ c_bn.T
+        q[VEL, VEL] = c_bn @ np.diag(self.noise.vrw ** 2) @ c_bn.T
+        return q
+
+
+def _inverse_or_zero(x: np.ndarray) -> np.ndarray:
+    x = np.asarray(x, float)
+    out = np.zeros_like(x)
+    np.divide(1.0, x, out=out, where=x > 0)
+    return out
 
 
 def system_matrix(dim: int, lat: float, height_m: float, vel_n, c_bn: np.ndarray, f_n,
                   noise: ProcessNoise, gravity_gradient: float) -> np.ndarray:
     """F of the error dynamics (module doc) at a state; ``gravity_gradient`` is dg_D/dr_D
     (1/s^2): 2 g / R, or 0 for constant gravity."""
-    w_ie, w_en, rmh, rnh = earth_rates(lat, height_m, vel_n)
-    vn, ve, _ = vel_n
-    sl, cl = math.sin(lat), math.cos(lat)
-    tl = sl / cl
-    w = earth.OMEGA_IE
-    # d w_en / d dv and d w_in / d dr (only dr_N, through dL = dr_N / (R_M + h)).
-    m_v = np.array([[0.0, 1.0 / rnh, 0.0], [-1.0 / rmh, 0.0, 0.0], [0.0, -tl / rnh, 0.0]])
-    m_ie_r = np.zeros((3, 3))
-    m_ie_r[:, 0] = np.array([-w * sl, 0.0, -w * cl]) / rmh
-    m_en_r = np.zeros((3, 3))
-    m_en_r[2, 0] = -ve / (rnh * cl * cl) / rmh
-    f = np.zeros((dim, dim))
-    f[ATT, ATT] = -skew(w_ie + w_en)
-    f[ATT, VEL] = m_v
-    f[ATT, POS] = m_ie_r + m_en_r
-    f[ATT, GYRO] = c_bn
-    v = np.asarray(vel_n, float)
-    f[VEL, ATT] = skew(f_n)
-    f[VEL, VEL] = -skew(2.0 * w_ie + w_en) + skew(v) @ m_v
-    f[VEL, POS] = skew(v) @ (2.0 * m_ie_r + m_en_r)
-    f[VEL.start + 2, POS.start + 2] += gravity_gradient
-    f[VEL, ACCEL] = -c_bn
-    f[POS, VEL] = np.eye(3)
-    if dim == 21:
-        f[ATT, GYRO_GM] = c_bn
-        f[VEL, ACCEL_GM] = -c_bn
-        with np.errstate(divide="ignore"):
-            f[GYRO_GM, GYRO_GM] = np.diag(np.where(noise.tc_gyro > 0, -1.0 / noise.tc_gyro, 0.0))
-            f[ACCEL_GM, ACCEL_GM] = np.diag(np.where(noise.tc_accel > 0, -1.0 / noise.tc_accel,
-                                                     0.0))
-    return f
+    assert dim == noise.dim
+    return ErrorModel(noise, gravity_gradient).system(lat, height_m, vel_n, c_bn, f_n)
 
 
 def noise_matrix(dim: int, c_bn: np.ndarray, noise: ProcessNoise) -> np.ndarray:
     """G Q G^T: the continuous process noise in the error state (per second)."""
-    q = np.zeros((dim, dim))
-    q[ATT, ATT] = c_bn @ np.diag(noise.arw ** 2) @ c_bn.T
-    q[VEL, VEL] = c_bn @ np.diag(noise.vrw ** 2) @ c_bn.T
-    q[GYRO, GYRO] = np.diag(noise.rrw ** 2)
-    q[ACCEL, ACCEL] = np.diag(noise.arrw ** 2)
-    if dim == 21:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            q[GYRO_GM, GYRO_GM] = np.diag(np.where(noise.tc_gyro > 0, 2.0 * noise.gm_gyro ** 2
-                                                   / noise.tc_gyro, 0.0))
-            q[ACCEL_GM, ACCEL_GM] = np.diag(np.where(noise.tc_accel > 0, 2.0 * noise.gm_accel ** 2
-                                                     / noise.tc_accel, 0.0))
-    return q
+    assert dim == noise.dim
+    return ErrorModel(noise, 0.0).noise_density(c_bn)
 
 
 def discretise(f: np.ndarray, q: np.ndarray, interval_s: float) -> tuple[np.ndarray, np.ndarray]:

@@ -23,11 +23,11 @@ import numpy as np
 from scipy.stats import chi2
 
 from uuvgen.nav import earth
-from uuvgen.nav.rotation import dcm_from_quat, euler_from_quat, quat_from_rotvec, quat_mul
+from uuvgen.nav.rotation import dcm_parts_from_quat, euler_from_quat, quat_from_rotvec, quat_mul
 from uuvgen.nav.strapdown import Strapdown
 from uuvgen.navigate import measurements as meas
 from uuvgen.navigate.errorstate import (ACCEL, ACCEL_GM, ATT, GYRO, GYRO_GM, POS, VEL,
-                                        ProcessNoise, discretise, noise_matrix, system_matrix)
+                                        ErrorModel, ProcessNoise, discretise, earth_rates)
 
 KINDS = ("dvl", "depth", "fix", "horizontal_fix", "heading")
 MAX_PROPAGATION_S = 1.0
@@ -92,6 +92,7 @@ class FilterResult:
     innovations: dict[str, Innovations]
     dim: int
     covariance_nav: np.ndarray  # (epochs, 9, 9) posterior covariance of phi, dv, dr
+    extra: dict[str, float] = field(default_factory=dict)   # final sensor-error estimates
 
 
 def _epochs(aiding: list[Aiding], t0: float, dt: float, m: int):
@@ -111,20 +112,25 @@ class ReferenceFilter:
 
     def __init__(self, dt: float, t0: float, init, p0_sigma: np.ndarray, noise: ProcessNoise,
                  gravity_model: str = "constant", gravity_constant: float = earth.G_PAPER,
-                 gate_probability: float = 0.9999):
+                 gate_probability: float = 0.9999, extra_states: dict[str, float] | None = None):
         lat0, lon0, depth0, att0, vel0 = init
         self.dt, self.t0 = float(dt), float(t0)
         self.ins = Strapdown(dt, lat0, lon0, depth0, att0, vel0, gravity_model, gravity_constant)
         self.noise = noise
-        self.dim = noise.dim
-        self.p = np.diag(np.asarray(p0_sigma, float)[: self.dim] ** 2)
+        extra = dict(extra_states or {})
+        self.extra = {name: noise.dim + i for i, name in enumerate(extra)}
+        self.extra_estimate = dict.fromkeys(extra, 0.0)
+        self.dim = noise.dim + len(extra)
+        sig = np.concatenate([np.asarray(p0_sigma, float)[: noise.dim], list(extra.values())])
+        self.p = np.diag(sig ** 2)
         self.bias_g = np.zeros(3)
         self.bias_a = np.zeros(3)
         self.bias_g_gm = np.zeros(3)
         self.bias_a_gm = np.zeros(3)
         self.gate_probability = gate_probability
-        self.gravity_gradient = 0.0 if gravity_model == "constant" else \
-            2.0 * gravity_constant / earth.A_M
+        self.model = ErrorModel(noise, 0.0 if gravity_model == "constant" else
+                                2.0 * gravity_constant / earth.A_M, len(extra))
+        self._decay: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._chi2: dict[int, float] = {}
         self._last_rate = np.zeros(3)   # bias-corrected w_ib^b at the current sample (rad/s)
         self._prev_rate = np.zeros(3)   # mean rate of the last interval (rad/s)
@@ -138,19 +144,18 @@ class ReferenceFilter:
         ba = self.bias_a + self.bias_a_gm
         rows = self.ins.advance(dtheta - bg * self.dt, dv - ba * self.dt)
         interval = n * self.dt
-        c_bn = dcm_from_quat(np.asarray(self.ins.q))
+        c_bn = np.array(dcm_parts_from_quat(*self.ins.q))
         f_n = c_bn @ ((dv.sum(axis=0) / interval) - ba)
-        f = system_matrix(self.dim, self.ins.lat, -self.ins.depth, self.ins.vel, c_bn, f_n,
-                          self.noise, self.gravity_gradient)
-        q = noise_matrix(self.dim, c_bn, self.noise)
-        phi, qd = discretise(f, q, interval)
+        f = self.model.system(self.ins.lat, -self.ins.depth, self.ins.vel, c_bn, f_n)
+        phi, qd = discretise(f, self.model.noise_density(c_bn), interval)
         self.p = phi @ self.p @ phi.T + qd
-        if self.dim == 21:   # the Gauss-Markov estimates decay with their correlation time
-            with np.errstate(divide="ignore"):
-                self.bias_g_gm *= np.where(self.noise.tc_gyro > 0,
-                                           np.exp(-interval / self.noise.tc_gyro), 1.0)
-                self.bias_a_gm *= np.where(self.noise.tc_accel > 0,
-                                           np.exp(-interval / self.noise.tc_accel), 1.0)
+        if self.noise.dim == 21:   # the Gauss-Markov estimates decay with their correlation time
+            if n not in self._decay:
+                self._decay[n] = (np.exp(-interval * _inv(self.noise.tc_gyro)),
+                                  np.exp(-interval * _inv(self.noise.tc_accel)))
+            dg, da = self._decay[n]
+            self.bias_g_gm *= dg
+            self.bias_a_gm *= da
         last = dtheta[-1] / self.dt - bg
         prev = (dtheta[-2] / self.dt - bg) if n > 1 else self._prev_rate
         # w_ib^b at the block's end, extrapolated from the last two interval means
@@ -196,23 +201,38 @@ class ReferenceFilter:
         ins.depth = float(ins.depth - dx[POS.start + 2])
         self.bias_g = self.bias_g - dx[GYRO]
         self.bias_a = self.bias_a - dx[ACCEL]
-        if self.dim == 21:
+        if self.noise.dim == 21:
             self.bias_g_gm = self.bias_g_gm - dx[GYRO_GM]
             self.bias_a_gm = self.bias_a_gm - dx[ACCEL_GM]
+        for name, i in self.extra.items():   # sensor errors: estimate minus true, like the biases
+            self.extra_estimate[name] -= float(dx[i])
 
     # -- measurement models at the current state ----------------------------------------------
     def residual(self, a: Aiding, j: int, k: int, hist) -> meas.Residual:
-        c_bn = dcm_from_quat(np.asarray(self.ins.q))
+        c_bn = np.array(dcm_parts_from_quat(*self.ins.q))
         z = a.z[j]
         cov = a.cov_at(j)
         if a.kind == "dvl":
             w_ie, w_en = _w_in(self.ins.lat, -self.ins.depth, self.ins.vel)
             w_nb = self._last_rate - c_bn.T @ (w_ie + w_en)
-            return meas.dvl_bottom_track(self.dim, c_bn, np.asarray(self.ins.vel), w_nb,
-                                         a.lever_b, a.mount, z, cov)
+            res = meas.dvl_bottom_track(self.dim, c_bn, np.asarray(self.ins.vel), w_nb,
+                                        a.lever_b, a.mount, z, cov)
+            i = self.extra.get(f"{a.name}.scale_factor")
+            if i is not None:   # z = (1 + s) v_dvl: predicted (1 + s^) v~, error column v~
+                s_hat = self.extra_estimate[f"{a.name}.scale_factor"]
+                pred = res.r + z
+                res.h[:, i] = pred
+                res.h[:, :i] *= 1.0 + s_hat
+                res.r = (1.0 + s_hat) * pred - z
+            return res
         if a.kind == "depth":
-            return meas.depth_of_point(self.dim, c_bn, self.ins.depth, a.lever_b, float(z[0]),
-                                       float(cov.reshape(-1)[0]))
+            res = meas.depth_of_point(self.dim, c_bn, self.ins.depth, a.lever_b, float(z[0]),
+                                      float(cov.reshape(-1)[0]))
+            i = self.extra.get(f"{a.name}.bias")
+            if i is not None:   # z = depth + b: predicted depth~ + b^, error column 1
+                res.h[0, i] = 1.0
+                res.r = res.r + self.extra_estimate[f"{a.name}.bias"]
+            return res
         if a.kind == "heading":
             return meas.heading(self.dim, c_bn, float(z[0]), float(cov.reshape(-1)[0]))
         # fixes: the INS carried back to the time of validity by its own displacement
@@ -232,21 +252,27 @@ class ReferenceFilter:
         return fn(self.dim, c_bn, off, a.lever_b, tau, cov)
 
 
-def _w_in(lat: float, height_m: float, vel):
-    from uuvgen.navigate.errorstate import earth_rates
+def _inv(x: np.ndarray) -> np.ndarray:
+    out = np.zeros_like(x, dtype=float)
+    np.divide(1.0, x, out=out, where=x > 0)
+    return out
 
+
+def _w_in(lat: float, height_m: float, vel):
     w_ie, w_en, _, _ = earth_rates(lat, height_m, vel)
     return w_ie, w_en
 
 
 def run(dtheta: np.ndarray, dv: np.ndarray, dt: float, t0: float, init, p0_sigma: np.ndarray,
         noise: ProcessNoise, aiding: list[Aiding], gravity_model: str = "constant",
-        gravity_constant: float = earth.G_PAPER, gate_probability: float = 0.9999
-        ) -> FilterResult:
-    """The whole pass over an IMU record (M increments) with its aiding (module doc)."""
+        gravity_constant: float = earth.G_PAPER, gate_probability: float = 0.9999,
+        extra_states: dict[str, float] | None = None) -> FilterResult:
+    """The whole pass over an IMU record (M increments) with its aiding (module doc).
+    ``extra_states``: sensor errors estimated as random constants, {name: prior std}:
+    ``<dvl>.scale_factor`` (1) and ``<depth>.bias`` (m)."""
     m = len(dtheta)
     flt = ReferenceFilter(dt, t0, init, p0_sigma, noise, gravity_model, gravity_constant,
-                          gate_probability)
+                          gate_probability, extra_states)
     lat = np.empty(m + 1)
     lon = np.empty(m + 1)
     dep = np.empty(m + 1)
@@ -304,4 +330,4 @@ def run(dtheta: np.ndarray, dv: np.ndarray, dt: float, t0: float, init, p0_sigma
         vel_n=vel, epoch_t=t0 + epoch_index * dt, epoch_index=epoch_index,
         sigma=np.array(sig).reshape(-1, flt.dim), gyro_bias=np.array(bg).reshape(-1, 3),
         accel_bias=np.array(ba).reshape(-1, 3), innovations=inn, dim=flt.dim,
-        covariance_nav=np.array(pnav).reshape(-1, 9, 9))
+        covariance_nav=np.array(pnav).reshape(-1, 9, 9), extra=dict(flt.extra_estimate))
