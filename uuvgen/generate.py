@@ -27,6 +27,7 @@ from uuvgen.nav import earth
 
 if TYPE_CHECKING:
     from uuvgen.config.imu import ImuSpec
+    from uuvgen.config.sensors import SensorSuite
 
 MODELS = ("laav", "psins")
 
@@ -44,6 +45,9 @@ class Inputs:
     mission_text: str
     vehicle_text: str
     imu_text: str | None
+    sensors: SensorSuite | None = None      # the aiding-sensor suite (uuvgen.sensors); None: none
+    sensors_path: str | None = None
+    sensors_text: str | None = None
 
 
 def _resolve(base: Path, ref: str) -> Path:
@@ -53,10 +57,11 @@ def _resolve(base: Path, ref: str) -> Path:
 
 def load_inputs(mission_path: str | Path, vehicle: str | Path | None = None,
                 imu: str | Path | None = None, rate_hz: float | None = None,
-                seed: int | None = None) -> Inputs:
+                seed: int | None = None, sensors: str | Path | None = None) -> Inputs:
     """Read a mission and the files it names; command-line style overrides take precedence.
 
-    ``imu="none"`` gives an error-free IMU. Paths inside the mission are relative to it.
+    ``imu="none"`` gives an error-free IMU, ``sensors="none"`` no aiding sensors. Paths
+    inside the mission are relative to it.
     """
     from uuvgen.config.imu import ImuSpec
 
@@ -96,7 +101,25 @@ def load_inputs(mission_path: str | Path, vehicle: str | Path | None = None,
                 _readable(mpath, "imu", ref)
             spec, itext = load(ImuSpec, ref)
             ipath = str(ref)
-    return Inputs(mission, veh, spec, str(mpath), str(vpath), ipath, mtext, vtext, itext)
+    suite, spath, stext = _load_sensors(mpath, mission, sensors)
+    return Inputs(mission, veh, spec, str(mpath), str(vpath), ipath, mtext, vtext, itext,
+                  suite, spath, stext)
+
+
+def _load_sensors(mpath: Path, mission: Mission, sensors):
+    """The aiding-sensor suite: ``sensors`` ("none" or a file) over the mission's key."""
+    from uuvgen.config.sensors import SensorSuite
+
+    if sensors is not None and str(sensors).lower() == "none":
+        return None, None, None
+    ref = Path(sensors) if sensors is not None else (
+        _resolve(mpath, mission.sensors) if mission.sensors is not None else None)
+    if ref is None:
+        return None, None, None
+    if sensors is None:
+        _readable(mpath, "sensors", ref)
+    suite, text = load(SensorSuite, ref)
+    return suite, str(ref), text
 
 
 def _readable(mission_path: Path, key: str, path: Path) -> None:
@@ -130,6 +153,10 @@ def check_inputs(inputs: Inputs) -> None:
         more = f" [+{len(problems) - 1} more]" if len(problems) > 1 else ""
         raise ConfigError(f"{vsource}: {field}: {what}{more}")
     _check_size(inputs.mission, shown_path(inputs.mission_path))
+    if inputs.sensors is not None:
+        from uuvgen.sensors import check_suite
+
+        check_suite(inputs.sensors, inputs.mission, str(inputs.sensors_path), inputs.mission_path)
 
 
 def build_motion(inputs: Inputs, model: str = "laav", transition_s: float | None = None):
@@ -269,6 +296,9 @@ def _attrs(inputs: Inputs, model: str, motion, nodes: int) -> dict:
     }
     if model == "psins":
         attrs["psins_transition_s"] = motion.transition_s
+    if inputs.sensors is not None:
+        attrs["sensors_file"] = inputs.sensors_path
+        attrs["sensors_yaml"] = inputs.sensors_text
     return attrs
 
 
@@ -366,12 +396,15 @@ def generate_to_file(inputs: Inputs, path, model: str = "laav",
     n = int(np.floor(mission.duration * mission.rate + 1e-9)) + 1
     stats = _StreamStats()
     finite = _NonFinite(inputs)
+    aiding = _aiding_collector(inputs)
     with TrajectoryStream(path, n, force=force) as out:
         def sink(first, att, vel_n, rate_b, speed):
             finite.check("truth (attitude, velocity, rates)", att, vel_n, rate_b, speed,
                          first_row=first)
-            out.write_truth_rows(first, att, vel_n, rate_b,
-                                 _body_velocity(inputs, model, mission, att, vel_n, speed))
+            vel_b = _body_velocity(inputs, model, mission, att, vel_n, speed)
+            out.write_truth_rows(first, att, vel_n, rate_b, vel_b)
+            if aiding is not None:
+                aiding.take(first, att, vel_n, rate_b, vel_b)
             stats.add(first, att, speed)
 
         motion, table, s = _synthesize(inputs, model, transition_s, progress, sink)
@@ -385,8 +418,21 @@ def generate_to_file(inputs: Inputs, path, model: str = "laav",
         finite.check_imu((s.dtheta, s.dv), (dtheta, dv))
         out.write_imu(t[1:], dt, dtheta, dv, s.dtheta, s.dv)
         out.write_commands(_commands(table, mission.start.time))
+        if aiding is not None:
+            from uuvgen.io.aiding import write_aiding
+
+            write_aiding(out.f, aiding.finish(t, s.lat, s.lon, s.depth, current))
         out.set_attrs(_attrs(inputs, model, motion, s.nodes))
     return stats.summary(out.attrs, t, s.lat, s.lon, s.depth, dt, path)
+
+
+def _aiding_collector(inputs: Inputs):
+    """Gathers the truth rows the aiding sensors sample (None without a suite)."""
+    if inputs.sensors is None:
+        return None
+    from uuvgen.sensors import Collector, context
+
+    return Collector(inputs.sensors, context(inputs.mission, inputs.mission_path))
 
 
 class _StreamStats:

@@ -34,6 +34,8 @@ def register(app: typer.Typer) -> None:
                                            help="Output HDF5 (default: <mission stem>.h5 here)."),
         vehicle: Path | None = typer.Option(None, "--vehicle", help="Vehicle YAML (overrides the mission's)."),
         imu: str | None = typer.Option(None, "--imu", help="IMU spec YAML, or 'none' for an error-free IMU."),
+        sensors: str | None = typer.Option(None, "--sensors",
+                                           help="Aiding-sensor suite YAML (overrides the mission's), or 'none'."),
         rate: str | None = typer.Option(None, "--rate", help="Sample rate, e.g. '1 kHz' (overrides the mission's)."),
         seed: int | None = typer.Option(None, "--seed", help="Noise seed (overrides the mission's)."),
         model: str = typer.Option("laav", "--model", help="Motion model: laav or psins (the paper's baseline)."),
@@ -51,7 +53,8 @@ def register(app: typer.Typer) -> None:
         check_output_path(out, force)
         with parameters(FLAGS):
             inputs = load_inputs(mission, vehicle=vehicle, imu=imu,
-                                 rate_hz=cli_quantity(rate, "Hz", "--rate"), seed=seed)
+                                 rate_hz=cli_quantity(rate, "Hz", "--rate"), seed=seed,
+                                 sensors=sensors)
             info = _run(inputs, out, model, cli_quantity(transition, "s", "--transition"), force)
         if as_json:
             print_json(info)

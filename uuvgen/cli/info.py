@@ -96,6 +96,19 @@ def _print(d: dict) -> None:
                            escape(str(e["units"])), escape(extra))
     c.print(groups)
 
+    if d.get("sensors"):
+        sens = Table(title="aiding sensors (spec: the sensors_yaml input)", title_justify="left",
+                     box=None, pad_edge=False)
+        for col in ("sensor", "kind", "rate", "samples", "valid", "spec"):
+            sens.add_column(col)
+        for name, e in d["sensors"].items():
+            valid = next((f"{e[k]} ({k})" for k in ("bottom_lock", "fix", "valid") if k in e), "")
+            rate = f"{e['rate_hz']:g} Hz" if e.get("rate_hz") is not None else "?"
+            spec = _short(str(e.get("spec", "")).replace('"', ""), 60)
+            sens.add_row(escape(name), escape(str(e["kind"])), rate, str(e["samples"]), valid,
+                         escape(spec))
+        c.print(sens)
+
     if d["inputs"]:
         ins = Table(title="inputs (verbatim; --json --full prints them)", title_justify="left",
                     box=None, pad_edge=False)

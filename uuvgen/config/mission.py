@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import datetime
 import math
 from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
 
 from uuvgen.config.base import Model, Name, Text
+from uuvgen.config.sensors import Acoustics, Seabed
 from uuvgen.config.units import Angle, AngularRate, Duration, Frequency, Length, Speed
 
 
@@ -150,6 +152,10 @@ class Mission(Model):
     gravity: Literal["constant", "wgs84"] = "constant"
     start: Start
     current: Current | None = None
+    sensors: str | None = Field(None, description="aiding-sensor suite file, relative to this file")
+    seabed: Seabed | None = Field(None, description="the seabed the DVL locks on")
+    acoustics: Acoustics | None = Field(None, description="USBL transceiver position or ship track")
+    date: datetime.date | None = Field(None, description="date of the run (magnetic model)")
     segments: list[Segment] = Field(min_length=1)
 
     @model_validator(mode="after")

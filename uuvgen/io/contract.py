@@ -184,7 +184,9 @@ def _trajectory(f: Any) -> list[str]:
                 continue
             out += _dataset_problems(g[ds], f"/{gname}/{ds}", length=n, columns=cols[ds],
                                      axis=f"/{gname}/{axis}")[0]
-    return out
+    from uuvgen.io.aiding import aiding_problems  # the optional /aiding/<sensor> groups
+
+    return out + aiding_problems(f)
 
 
 def _table(g: Any, where: str, required: tuple[str, ...], kinds: dict[str, str]) -> list[str]:

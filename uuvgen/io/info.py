@@ -111,6 +111,9 @@ def describe(path: str | os.PathLike, full: bool = False) -> dict[str, Any]:
             span = _time_span(f[axis]) if axis in f else None
             if span is not None:
                 spans[axis] = span
+        from uuvgen.io.aiding import sensor_summary
+
+        sensors = sensor_summary(f)
         size = p.stat().st_size
     samples = {g: max((d["shape"][0] for d in ds.values() if d["shape"]), default=0)
                for g, ds in groups.items()}
@@ -128,4 +131,5 @@ def describe(path: str | os.PathLike, full: bool = False) -> dict[str, Any]:
     elif "window_s" in attrs and isinstance(attrs["window_s"], list):
         spans["window"] = [_number(x) for x in attrs["window_s"]]
     return {"file": str(p), "bytes": size, **identity, "groups": groups, "samples": samples,
-            "time_span_s": spans, "inputs": inputs, "provenance": attrs, "problems": found}
+            "time_span_s": spans, "inputs": inputs, "provenance": attrs, "problems": found,
+            **({"sensors": sensors} if sensors else {})}
