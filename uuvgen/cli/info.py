@@ -62,6 +62,20 @@ def _short(v, width: int = 100) -> str:
     return s if len(s) <= width else s[:width - 3] + "..."
 
 
+def _spec_text(text: str) -> str:
+    """A sensor's error terms, ``key=value`` (its timing is in the other columns)."""
+    import json
+
+    try:
+        spec = json.loads(text)
+    except ValueError:
+        return str(text)
+    if not isinstance(spec, dict):
+        return str(text)
+    skip = ("rate", "offset", "latency", "lever_arm")
+    return ", ".join(f"{k}={v}" for k, v in spec.items() if k not in skip and v not in (0, "0.0 m/s"))
+
+
 def _print(d: dict) -> None:
     from rich.markup import escape
     from rich.table import Table
@@ -104,7 +118,7 @@ def _print(d: dict) -> None:
         for name, e in d["sensors"].items():
             valid = next((f"{e[k]} ({k})" for k in ("bottom_lock", "fix", "valid") if k in e), "")
             rate = f"{e['rate_hz']:g} Hz" if e.get("rate_hz") is not None else "?"
-            spec = _short(str(e.get("spec", "")).replace('"', ""), 60)
+            spec = _short(_spec_text(e.get("spec", "")), 60)
             sens.add_row(escape(name), escape(str(e["kind"])), rate, str(e["samples"]), valid,
                          escape(spec))
         c.print(sens)

@@ -8,8 +8,8 @@ declination), and pygeomag needs nothing beyond the standard library (ppigrf nee
 Earth field. B^n (north, east, down; T) at the vehicle's latitude, longitude and height
 (-depth, held at >= -1 km, the model's floor) on the mission's ``date`` (default 2025-01-01).
 pygeomag costs ~1 ms per point, so the model is evaluated at anchor samples at most
-``ANCHOR_S`` apart (and at the last sample) and linearly interpolated in time in between;
-over 60 s a vehicle moves ~100 m, where the field's curvature is far below 0.01 nT.
+``ANCHOR_S`` (10 s) apart (and at the last sample) and linearly interpolated in time in
+between: within 0.1 nT of the model (2e-6 of the field; tested), far below any sensor's noise.
 ``field_n`` keeps the B^n used, so the truth below is exact in it.
 
 Truth: m = C_b^m C_n^b B^n in the sensor frame (``misalignment``: its roll, pitch, yaw in
@@ -31,7 +31,7 @@ from uuvgen.config.sensors import MagnetometerSpec
 from uuvgen.nav.rotation import dcm_nb
 from uuvgen.sensors.common import Dataset, SensorRecord, TruthRows, euler_dcm, rng, timing_attrs
 
-ANCHOR_S = 60.0
+ANCHOR_S = 10.0
 COEFFICIENTS = "wmm/WMM_2025.COF"
 MODEL_NAME = "WMM2025 (pygeomag)"
 XYZ = ("x", "y", "z")

@@ -29,7 +29,8 @@ def sea_pressure(depth, lat) -> np.ndarray:
     """TEOS-10 sea pressure (dbar) at ``depth`` (m, positive down) and latitude ``lat`` (rad)."""
     import gsw
 
-    return np.maximum(np.asarray(gsw.p_from_z(-np.asarray(depth, float), np.degrees(lat))), 0.0)
+    wet = np.maximum(np.asarray(depth, float), 0.0)  # above the surface: the atmosphere alone
+    return np.asarray(gsw.p_from_z(-wet, np.degrees(lat)))
 
 
 def depth_from_pressure(p_sea, lat) -> np.ndarray:
