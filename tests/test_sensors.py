@@ -63,7 +63,7 @@ def sensor_mission(tmp_path, suite, name="s", seed=3, segments=None, start_depth
     sfile = write_yaml(tmp_path / f"{name}.sensors.yaml", suite) if suite is not None else None
     mission = {
         "schema_version": 1, "name": name, "vehicle": veh.name,
-        "imu": "../" * 0 + str((__import__("helpers").VEHICLES / "imu" / "paper-5.1.yaml")),
+        "imu": "../" * 0 + str(__import__("helpers").VEHICLES / "imu" / "paper-5.1.yaml"),
         "rate": "20 Hz", "seed": seed, "date": "2026-03-01",
         "start": {"lat": "30.6333 deg", "lon": "120.2 deg", "depth": start_depth,
                   "heading": "30 deg", "speed": "2 m/s"},
@@ -393,3 +393,62 @@ def test_missing_suite_and_seabed_above_the_start_are_one_line_errors(tmp_path):
     (tmp_path / "s.sensors.yaml").unlink()
     r = uuvgen("generate", mission, "-o", out)
     assert r.returncode == 2 and "sensors" in r.stderr and not out.exists()
+
+
+# -- exports ---------------------------------------------------------------------------
+
+def test_csv_and_rosbag_exports_carry_every_sensor(ideal_run, tmp_path):
+    import csv as _csv
+
+    _, aiding, _, out, _ = ideal_run
+    r = uuvgen("export", out, "--format", "csv", "-o", tmp_path / "csv", "--json")
+    assert r.returncode == 0, r.stderr
+    with open(tmp_path / "csv" / "aiding_dvl.csv") as f:
+        rows = list(_csv.reader(f))
+    head = rows[0]
+    assert head[:2] == ["t (s)", "t_valid (s)"]
+    body = np.array(rows[1:], float)
+    assert len(body) == len(aiding["dvl"]["t"])
+    np.testing.assert_array_equal(body[:, 0], aiding["dvl"]["t"])
+    np.testing.assert_array_equal(body[:, head.index("vel_true_x (m/s)")], aiding["dvl"]["vel_true"][:, 0])
+    with open(tmp_path / "csv" / "aiding_magnetometer.csv") as f:
+        head = next(_csv.reader(f))
+    assert "heading (deg)" in head and "field_n_north (T)" in head
+    # the window keeps the samples valid inside it
+    r = uuvgen("export", out, "--format", "csv", "-o", tmp_path / "win", "--from", "100 s", "--to", "200 s")
+    assert r.returncode == 0, r.stderr
+    with open(tmp_path / "win" / "aiding_gnss.csv") as f:
+        t_valid = np.array([row[1] for row in list(_csv.reader(f))[1:]], float)
+    assert t_valid.min() >= 100 and t_valid.max() <= 200 and len(t_valid) == 101
+
+    pytest.importorskip("rosbags", reason="the ros extra (rosbags) is not installed")
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+
+    r = uuvgen("export", out, "--format", "rosbag", "-o", tmp_path / "bag")
+    assert r.returncode == 0, r.stderr
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    got: dict[str, list] = {}
+    with Reader(tmp_path / "bag") as reader:
+        types = {c.topic: c.msgtype for c in reader.connections}
+        for conn, stamp, raw in reader.messages():
+            got.setdefault(conn.topic, []).append((stamp, ts.deserialize_cdr(raw, conn.msgtype)))
+    assert types["/dvl/twist"] == "geometry_msgs/msg/TwistWithCovarianceStamped"
+    assert types["/pressure"] == "sensor_msgs/msg/FluidPressure"
+    assert types["/gnss/fix"] == types["/usbl/fix"] == "sensor_msgs/msg/NavSatFix"
+    assert types["/mag"] == "sensor_msgs/msg/MagneticField"
+    dvl = aiding["dvl"]
+    lock = dvl["bottom_lock"].astype(bool)
+    assert len(got["/dvl/twist"]) == lock.sum()
+    stamp, msg = got["/dvl/twist"][0]
+    k = np.flatnonzero(lock)[0]
+    assert stamp == round(dvl["t"][k] * 1e9)
+    # enu: the dvl frame is FRD turned about x
+    np.testing.assert_allclose([msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z],
+                               dvl["vel"][k] * [1, -1, -1], rtol=1e-12)
+    p = aiding["pressure"]
+    assert got["/pressure"][5][1].fluid_pressure == pytest.approx(p["pressure"][5] * 1e4, rel=1e-12)
+    fix = got["/gnss/fix"][0][1]
+    g = aiding["gnss"]
+    k = np.flatnonzero(g["fix"])[0]
+    assert fix.latitude == pytest.approx(math.degrees(g["lat"][k]), abs=1e-12)

@@ -114,6 +114,10 @@ def write(traj: Trajectory, path: Path, *, frame: str = "ned", source: str | Non
         files.append(COMMANDS_FILE)
         counts["commands"] = len(d)
     notes = [] if traj.imu is not None else ["the artefact has no /imu group: no imu.csv"]
+    from uuvgen.io.export.aiding import write_csv as write_aiding  # aiding_<sensor>.csv
+
+    more, n_aiding = write_aiding(source, path, (float(traj.nav.t[0]), float(traj.nav.t[-1])))
+    files, counts = files + more, {**counts, **n_aiding}
     files.append(write_marker(path, {
         "format": "csv", "frames": {"navigation": "NED", "body": "FRD (x forward, y starboard, "
                                                                   "z down)"},

@@ -134,10 +134,13 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
         ns0 = int(odo.ns[0])
         writer.write(c_fix, ns0, ts.serialize_cdr(_origin_fix(ts, origin, ns0, world_id), FIX_T))
         _write_merged(writer, ts, (c_odom, c_imu), odo, imu, (world_id, body_id), progress)
+        from uuvgen.io.export.aiding import write_ros  # the aiding sensors' topics
+
+        aiding = write_ros(writer, ts, source, (float(nav.t[0]), float(nav.t[-1])), frame)
     total = len(nav.t) + imu_rows
     if progress is not None:
         progress(total, total)
-    counts = {"odometry": len(nav.t), "imu": imu_rows, "origin": 1}
+    counts = {"odometry": len(nav.t), "imu": imu_rows, "origin": 1, **aiding}
     files = sorted(str(p.relative_to(path)) for p in path.rglob("*") if p.is_file())
     return {"files": files, "counts": counts, "origin": {**origin, "frame_ids": [world_id, body_id]},
             "notes": notes}
