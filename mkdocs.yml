@@ -56,6 +56,7 @@ nav:
       - guide/index.md
       - Input files: guide/inputs.md
       - generate: guide/generate.md
+      - Aiding sensors: guide/sensors.md
       - check: guide/check.md
       - schema: guide/schema.md
       - import: guide/import.md
@@ -87,6 +88,7 @@ nav:
       - uuvgen.config: reference/config.md
       - uuvgen.model: reference/model.md
       - uuvgen.nav: reference/nav.md
+      - uuvgen.sensors: reference/sensors.md
       - uuvgen.segment: reference/segment.md
       - uuvgen.identify: reference/identify.md
       - uuvgen.evaluate: reference/evaluate.md
