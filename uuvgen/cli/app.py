@@ -40,13 +40,14 @@ def _register() -> None:
         identify,
         import_,
         info,
+        navigate,
         plot,
         schema,
         segment,
     )
 
     for module in (generate, check, schema, import_, evaluate, segment, identify, export, plot,
-                   info):
+                   info, navigate):
         module.register(app)
 
 

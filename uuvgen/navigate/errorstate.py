@@ -80,13 +80,13 @@ class ProcessNoise:
     tc_gyro: np.ndarray
     tc_accel: np.ndarray
 
-    @property
-    def gauss_markov(self) -> bool:
-        return bool(np.any(self.tc_gyro > 0) or np.any(self.tc_accel > 0))
+    def __post_init__(self):
+        gm = bool(np.any(np.asarray(self.tc_gyro) > 0) or np.any(np.asarray(self.tc_accel) > 0))
+        object.__setattr__(self, "gauss_markov", gm)
+        object.__setattr__(self, "dim", 21 if gm else 15)
 
-    @property
-    def dim(self) -> int:
-        return 21 if self.gauss_markov else 15
+    gauss_markov: bool = False   # set from tc_* (not an argument)
+    dim: int = 15
 
 
 def earth_rates(lat: float, height_m: float, vel_n) -> tuple[np.ndarray, np.ndarray, float, float]:
@@ -132,32 +132,51 @@ class ErrorModel:
         self._q0 = q
 
     def system(self, lat: float, height_m: float, vel_n, c_bn: np.ndarray, f_n) -> np.ndarray:
-        """F at a state: ``c_bn`` the computed C_b^n, ``f_n`` the specific force (m/s^2)."""
-        w_ie, w_en, rmh, rnh = earth_rates(lat, height_m, vel_n)
-        ve = float(vel_n[1])
+        """F at a state: ``c_bn`` the computed C_b^n, ``f_n`` the specific force (m/s^2).
+        Filled element by element (it runs once per epoch; small numpy products cost more
+        than the arithmetic)."""
         sl, cl = math.sin(lat), math.cos(lat)
+        wr = 1.0 - earth.E2 * sl * sl
+        r_n = earth.A_M / math.sqrt(wr)
+        rmh = r_n * (1.0 - earth.E2) / wr + height_m
+        rnh = r_n + height_m
+        vn, ve, vd = float(vel_n[0]), float(vel_n[1]), float(vel_n[2])
         w = earth.OMEGA_IE
-        # d w_en / d dv and d w_in / d dr (only dr_N matters, through dL = dr_N / (R_M + h))
-        m_v = np.array([[0.0, 1.0 / rnh, 0.0], [-1.0 / rmh, 0.0, 0.0], [0.0, -sl / cl / rnh, 0.0]])
-        m_ie_r = np.zeros((3, 3))
-        m_ie_r[0, 0] = -w * sl / rmh
-        m_ie_r[2, 0] = -w * cl / rmh
-        m_en_r = np.zeros((3, 3))
-        m_en_r[2, 0] = -ve / (rnh * cl * cl) / rmh
+        tl = sl / cl
+        # w_in = w_ie + w_en and 2 w_ie + w_en
+        wx, wy, wz = w * cl + ve / rnh, -vn / rmh, -w * sl - ve * tl / rnh
+        ax, ay, az = 2 * w * cl + ve / rnh, -vn / rmh, -2 * w * sl - ve * tl / rnh
+        # d w_in / d dr_N (through dL = dr_N / (R_M + h)): ie part (p), ie + en part (q)
+        pie_x, pie_z = -w * sl / rmh, -w * cl / rmh
+        pen_z = -ve / (rnh * cl * cl) / rmh
         f = self._f0.copy()
-        sv = skew(vel_n)
-        f[ATT, ATT] = -skew(w_ie + w_en)
-        f[ATT, VEL] = m_v
-        f[ATT, POS] = m_ie_r + m_en_r
-        f[ATT, GYRO] = c_bn
-        f[VEL, ATT] = skew(f_n)
-        f[VEL, VEL] = sv @ m_v - skew(2.0 * w_ie + w_en)
-        f[VEL, POS] = sv @ (2.0 * m_ie_r + m_en_r)
-        f[VEL.start + 2, POS.start + 2] += self.gravity_gradient
-        f[VEL, ACCEL] = -c_bn
+        f[0, 1], f[0, 2], f[1, 0], f[1, 2], f[2, 0], f[2, 1] = wz, -wy, -wz, wx, wy, -wx
+        # phi' <- dv: m_v = [[0, 1/rnh, 0], [-1/rmh, 0, 0], [0, -tl/rnh, 0]]
+        f[0, 4], f[1, 3], f[2, 4] = 1.0 / rnh, -1.0 / rmh, -tl / rnh
+        f[0, 6], f[2, 6] = pie_x, pie_z + pen_z
+        f[0:3, 9:12] = c_bn
+        fx, fy, fz = float(f_n[0]), float(f_n[1]), float(f_n[2])
+        f[3, 1], f[3, 2], f[4, 0], f[4, 2], f[5, 0], f[5, 1] = -fz, fy, fz, -fx, -fy, fx
+        # dv' <- dv: [v x] m_v - [(2 w_ie + w_en) x]
+        # [v x] = [[0, -vd, ve], [vd, 0, -vn], [-ve, vn, 0]]
+        f[3, 3] = vd / rmh
+        f[3, 4] = -ve * tl / rnh + az
+        f[3, 5] = -ay
+        f[4, 3] = -az
+        f[4, 4] = vd / rnh + vn * tl / rnh
+        f[4, 5] = ax
+        f[5, 3] = ay - vn / rmh
+        f[5, 4] = -ve / rnh - ax
+        # dv' <- dr_N: [v x] (2 p_ie + p_en) e_N, with p = [x, 0, z] components
+        qx, qz = 2.0 * pie_x, 2.0 * pie_z + pen_z
+        f[3, 6] = ve * qz
+        f[4, 6] = vd * qx - vn * qz
+        f[5, 6] = -ve * qx
+        f[5, 8] += self.gravity_gradient
+        f[3:6, 12:15] = -c_bn
         if self.noise.dim == 21:
-            f[ATT, GYRO_GM] = c_bn
-            f[VEL, ACCEL_GM] = -c_bn
+            f[0:3, 15:18] = c_bn
+            f[3:6, 18:21] = -c_bn
         return f
 
     def noise_density(self, c_bn: np.ndarray) -> np.ndarray:

@@ -112,7 +112,8 @@ class ReferenceFilter:
 
     def __init__(self, dt: float, t0: float, init, p0_sigma: np.ndarray, noise: ProcessNoise,
                  gravity_model: str = "constant", gravity_constant: float = earth.G_PAPER,
-                 gate_probability: float = 0.9999, extra_states: dict[str, float] | None = None):
+                 gate_probability: float = 0.9999, extra_states: dict[str, float] | None = None,
+                 extra_noise: dict[str, float] | None = None):
         lat0, lon0, depth0, att0, vel0 = init
         self.dt, self.t0 = float(dt), float(t0)
         self.ins = Strapdown(dt, lat0, lon0, depth0, att0, vel0, gravity_model, gravity_constant)
@@ -130,6 +131,9 @@ class ReferenceFilter:
         self.gate_probability = gate_probability
         self.model = ErrorModel(noise, 0.0 if gravity_model == "constant" else
                                 2.0 * gravity_constant / earth.A_M, len(extra))
+        for name, q in (extra_noise or {}).items():   # random-walk densities of sensor errors
+            i = self.extra[name]
+            self.model._q0[i, i] = q
         self._decay: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._chi2: dict[int, float] = {}
         self._last_rate = np.zeros(3)   # bias-corrected w_ib^b at the current sample (rad/s)
@@ -170,20 +174,20 @@ class ReferenceFilter:
         return self._chi2[m]
 
     def update(self, res: meas.Residual, gate: bool) -> tuple[float, np.ndarray, bool]:
-        """One measurement: NIS, diag(S), accepted; feeds the correction back when accepted."""
+        """One measurement: NIS, diag(S), accepted; feeds the correction back when accepted.
+        Covariance: P - K S K^T, symmetrised (the feedback keeps the error state at zero, so
+        the linearisation point is always the current estimate)."""
         h, r = res.h, res.r
         ph = self.p @ h.T
         s = h @ ph + res.cov
-        s_inv_r = np.linalg.solve(s, r)
-        nis = float(r @ s_inv_r)
+        s_inv = np.linalg.inv(s)
+        nis = float(r @ s_inv @ r)
         accepted = not (gate and nis > self.threshold(len(r)))
         if accepted:
-            k = ph @ np.linalg.inv(s)
-            dx = k @ r
-            ikh = np.eye(self.dim) - k @ h
-            self.p = ikh @ self.p @ ikh.T + k @ res.cov @ k.T
+            k = ph @ s_inv
+            self.p = self.p - k @ ph.T
             self.p = 0.5 * (self.p + self.p.T)
-            self.feedback(dx)
+            self.feedback(k @ r)
         return nis, np.diag(s).copy(), accepted
 
     def feedback(self, dx: np.ndarray) -> None:
@@ -194,10 +198,9 @@ class ReferenceFilter:
         dv = dx[VEL]
         ins.vel = tuple(float(a - b) for a, b in zip(ins.vel, dv, strict=True))
         ins.prev_vel = tuple(float(a - b) for a, b in zip(ins.prev_vel, dv, strict=True))
-        r_m, r_n = earth.radii(ins.lat)
-        h = -ins.depth
-        ins.lat = float(ins.lat - dx[POS.start] / (float(r_m) + h))
-        ins.lon = float(ins.lon - dx[POS.start + 1] / ((float(r_n) + h) * math.cos(ins.lat)))
+        _, _, rmh, rnh = earth_rates(ins.lat, -ins.depth, ins.vel)
+        ins.lat = float(ins.lat - dx[POS.start] / rmh)
+        ins.lon = float(ins.lon - dx[POS.start + 1] / (rnh * math.cos(ins.lat)))
         ins.depth = float(ins.depth - dx[POS.start + 2])
         self.bias_g = self.bias_g - dx[GYRO]
         self.bias_a = self.bias_a - dx[ACCEL]
@@ -215,8 +218,15 @@ class ReferenceFilter:
         if a.kind == "dvl":
             w_ie, w_en = _w_in(self.ins.lat, -self.ins.depth, self.ins.vel)
             w_nb = self._last_rate - c_bn.T @ (w_ie + w_en)
-            res = meas.dvl_bottom_track(self.dim, c_bn, np.asarray(self.ins.vel), w_nb,
-                                        a.lever_b, a.mount, z, cov)
+            v_n = np.asarray(self.ins.vel)
+            kv = min(max(int(round((a.t_valid[j] - self.t0) / self.dt)), 0), k)
+            if kv < k:   # latency: the INS at the time of validity, with the corrections since
+                q_h, v_h = hist[3], hist[4]
+                c_k = np.array(dcm_parts_from_quat(*q_h[k]))
+                c_v = np.array(dcm_parts_from_quat(*q_h[kv]))
+                c_bn = c_bn @ c_k.T @ c_v
+                v_n = v_h[kv] + (v_n - v_h[k])
+            res = meas.dvl_bottom_track(self.dim, c_bn, v_n, w_nb, a.lever_b, a.mount, z, cov)
             i = self.extra.get(f"{a.name}.scale_factor")
             if i is not None:   # z = (1 + s) v_dvl: predicted (1 + s^) v~, error column v~
                 s_hat = self.extra_estimate[f"{a.name}.scale_factor"]
@@ -234,18 +244,22 @@ class ReferenceFilter:
                 res.r = res.r + self.extra_estimate[f"{a.name}.bias"]
             return res
         if a.kind == "heading":
-            return meas.heading(self.dim, c_bn, float(z[0]), float(cov.reshape(-1)[0]))
+            res = meas.heading(self.dim, c_bn, float(z[0]), float(cov.reshape(-1)[0]))
+            i = self.extra.get(f"{a.name}.bias")
+            if i is not None:   # z = heading + b
+                res.h[0, i] = 1.0
+                res.r = res.r + self.extra_estimate[f"{a.name}.bias"]
+            return res
         # fixes: the INS carried back to the time of validity by its own displacement
         kv = int(round((a.t_valid[j] - self.t0) / self.dt))
         kv = min(max(kv, 0), k)
-        lat_h, lon_h, dep_h = hist
-        r_m, r_n = earth.radii(self.ins.lat)
-        h = -self.ins.depth
-        back_n = (lat_h[k] - lat_h[kv]) * (float(r_m) + h)
-        back_e = (lon_h[k] - lon_h[kv]) * (float(r_n) + h) * math.cos(self.ins.lat)
+        lat_h, lon_h, dep_h = hist[:3]
+        _, _, rmh, rnh = earth_rates(self.ins.lat, -self.ins.depth, self.ins.vel)
+        back_n = (lat_h[k] - lat_h[kv]) * rmh
+        back_e = (lon_h[k] - lon_h[kv]) * rnh * math.cos(self.ins.lat)
         back_d = dep_h[k] - dep_h[kv]
-        off = np.array([(self.ins.lat - z[0]) * (float(r_m) + h) - back_n,
-                        (self.ins.lon - z[1]) * (float(r_n) + h) * math.cos(self.ins.lat) - back_e,
+        off = np.array([(self.ins.lat - z[0]) * rmh - back_n,
+                        (self.ins.lon - z[1]) * rnh * math.cos(self.ins.lat) - back_e,
                         self.ins.depth - z[2] - back_d])
         tau = (self.t0 + k * self.dt) - float(a.t_valid[j])
         fn = meas.position_fix if a.kind == "fix" else meas.horizontal_fix
@@ -266,13 +280,14 @@ def _w_in(lat: float, height_m: float, vel):
 def run(dtheta: np.ndarray, dv: np.ndarray, dt: float, t0: float, init, p0_sigma: np.ndarray,
         noise: ProcessNoise, aiding: list[Aiding], gravity_model: str = "constant",
         gravity_constant: float = earth.G_PAPER, gate_probability: float = 0.9999,
-        extra_states: dict[str, float] | None = None) -> FilterResult:
+        extra_states: dict[str, float] | None = None,
+        extra_noise: dict[str, float] | None = None) -> FilterResult:
     """The whole pass over an IMU record (M increments) with its aiding (module doc).
     ``extra_states``: sensor errors estimated as random constants, {name: prior std}:
     ``<dvl>.scale_factor`` (1) and ``<depth>.bias`` (m)."""
     m = len(dtheta)
     flt = ReferenceFilter(dt, t0, init, p0_sigma, noise, gravity_model, gravity_constant,
-                          gate_probability, extra_states)
+                          gate_probability, extra_states, extra_noise)
     lat = np.empty(m + 1)
     lon = np.empty(m + 1)
     dep = np.empty(m + 1)
@@ -307,7 +322,7 @@ def run(dtheta: np.ndarray, dv: np.ndarray, dt: float, t0: float, init, p0_sigma
             advance(k_prev, k)
             k_prev = k
         a = aiding[s]
-        res = flt.residual(a, j, k, (lat, lon, dep))
+        res = flt.residual(a, j, k, (lat, lon, dep, qs, vel))
         nis, s_diag, ok = flt.update(res, a.gate)
         rec = inn[a.name]
         rec.t.append(t0 + k * dt)

@@ -22,8 +22,8 @@ H_dv = -tau I (back-propagation of the error state over the latency, with the at
 bias coupling over tau neglected: their effect is tau^2 f phi / 2, below a millimetre for
 tau < 10 s and phi < 1 mrad).
 Heading (magnetometer compass, true heading after declination): z = psi = atan2(C_21, C_11);
-    H_phi = d psi / d phi = (C_11 dC_21 - C_21 dC_11) / (C_11^2 + C_21^2),
-    with dC = -[e_i x] C for each axis i.
+    H_phi = d psi / d phi = (C_11 dC_21 - C_21 dC_11) / (C_11^2 + C_21^2), with
+    dC = -[e_i x] C for each axis i: [C_11 C_31, C_21 C_31, -(C_11^2 + C_21^2)] / (C_11^2 + C_21^2).
 """
 
 from __future__ import annotations
@@ -94,8 +94,10 @@ def heading(dim: int, c_bn: np.ndarray, z_rad: float, var: float) -> Residual:
     psi = math.atan2(c21, c11)
     den = c11 * c11 + c21 * c21
     h = np.zeros((1, dim))
-    for i in range(3):
-        dc = -skew(np.eye(3)[i]) @ c_bn
-        h[0, ATT.start + i] = (c11 * dc[1, 0] - c21 * dc[0, 0]) / den
+    # dC = -[e_i x] C: dC_21, dC_11 = (C_31, 0), (0, -C_31), (-C_11, C_21) for i = x, y, z
+    c31 = c_bn[2, 0]
+    h[0, ATT.start] = c11 * c31 / den
+    h[0, ATT.start + 1] = c21 * c31 / den
+    h[0, ATT.start + 2] = -1.0
     r = (psi - z_rad + math.pi) % (2.0 * math.pi) - math.pi
     return Residual(np.array([r]), h, np.array([[var]]))
