@@ -32,6 +32,7 @@ def write_navigation(path: str | os.PathLike, run, source_attrs: dict[str, Any],
     n_base = run.inputs.noise.dim
     names = list(STATE_NAMES[:n_base]) + list(run.inputs.extra_states)
     units = list(STATE_UNITS[:n_base]) + ["1" if k.endswith("scale_factor") else
+                                          "m/s" if k.endswith("beam_bias") else
                                           "rad" if k.startswith("magnet") else "m"
                                           for k in run.inputs.extra_states]
     keep = ("mission_name", "mission_yaml", "imu_yaml", "sensors_yaml", "vehicle_yaml",

@@ -53,6 +53,9 @@ class Aiding:
     lever_b: np.ndarray = field(default_factory=lambda: np.zeros(3))
     mount: np.ndarray = field(default_factory=lambda: np.eye(3))
     gate: bool = True
+    bias_direction: np.ndarray | None = None
+    """DVL: (n, 3) velocity error per unit common beam bias, pinv(B_v) 1 for the sample's
+    valid beams B_v (m/s per m/s): [0, 0, 1/cos(beam angle)] with all four beams."""
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -234,6 +237,10 @@ class ReferenceFilter:
                 res.h[:, i] = pred
                 res.h[:, :i] *= 1.0 + s_hat
                 res.r = (1.0 + s_hat) * pred - z
+            i = self.extra.get(f"{a.name}.beam_bias")
+            if i is not None and a.bias_direction is not None:   # z = ... + b pinv(B_v) 1
+                res.h[:, i] = a.bias_direction[j]
+                res.r = res.r + self.extra_estimate[f"{a.name}.beam_bias"] * a.bias_direction[j]
             return res
         if a.kind == "depth":
             res = meas.depth_of_point(self.dim, c_bn, self.ins.depth, a.lever_b, float(z[0]),

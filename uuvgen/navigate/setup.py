@@ -11,8 +11,10 @@ How each spec figure enters the filter:
   in the report).
 - DVL: R = beam_noise^2 (B_v^T B_v)^-1 in DVL axes for the valid beams B_v of each sample
   (Janus geometry at the spec's beam angle); the scale factor is a state (prior std = the
-  spec's figure); the common beam bias is not (it shows as b / cos(beam angle) on the DVL z
-  axis: 0.6 mm/s for the REMUS suite) and is listed as unmodelled. Only bottom-lock
+  spec's figure), and so is the common beam bias b (prior std = the spec's figure): it shows
+  as b pinv(B_v) 1, i.e. b / cos(beam angle) on the DVL z axis with four beams (0.6 mm/s for
+  the REMUS suite), which unmodelled the filter reads as a pitch error of b / (u cos) (2e-4
+  rad at 2.5 m/s: NEES 22 instead of 9 on missions/survey.yaml). Only bottom-lock
   samples are used; water track is not (it needs a current state).
 - Pressure depth: the depth a user computes from the pressure; R from the pressure noise
   and the quantisation step (q^2 / 12), at 1 dbar = ``M_PER_DBAR`` m; its bias is a state.
@@ -125,17 +127,21 @@ def _dvl(name: str, spec, g: dict, out: FilterInputs) -> Aiding | None:
     mat = beam_matrix(s.beam_angle)
     valid = np.asarray(g["beam_valid"]).astype(bool)
     sd = max(s.beam_noise, ERROR_FREE_FLOOR)
-    cov = np.empty((int(lock.sum()), 3, 3))
+    n = int(lock.sum())
+    cov = np.empty((n, 3, 3))
+    bias_dir = np.empty((n, 3))
     for i, row in enumerate(valid[lock]):
         b = mat[row]
         cov[i] = sd ** 2 * np.linalg.inv(b.T @ b)
+        bias_dir[i] = np.linalg.pinv(b) @ np.ones(int(row.sum()))
     if s.scale_factor:
         out.extra_states[f"{name}.scale_factor"] = abs(s.scale_factor)
     if s.beam_bias:
-        out.unmodelled.append(f"{name} beam bias ({s.beam_bias:g} m/s)")
+        out.extra_states[f"{name}.beam_bias"] = abs(s.beam_bias)
     t, tv = np.asarray(g["t"]), np.asarray(g.get("t_valid", g["t"]))
     return Aiding(name, "dvl", t[lock], tv[lock], np.asarray(g["vel"])[lock], cov,
-                  lever_b=np.asarray(s.lever_arm), mount=euler_dcm(s.misalignment).T)
+                  lever_b=np.asarray(s.lever_arm), mount=euler_dcm(s.misalignment).T,
+                  bias_direction=bias_dir)
 
 
 def _pressure(name: str, spec, g: dict, out: FilterInputs) -> Aiding:
