@@ -452,3 +452,53 @@ def test_csv_and_rosbag_exports_carry_every_sensor(ideal_run, tmp_path):
     g = aiding["gnss"]
     k = np.flatnonzero(g["fix"])[0]
     assert fix.latitude == pytest.approx(math.degrees(g["lat"][k]), abs=1e-12)
+
+
+def test_a_gridded_seabed_is_read_with_xarray_and_interpolated(tmp_path):
+    xr = pytest.importorskip("xarray", reason="the sensors extra (xarray) is not installed")
+    pytest.importorskip("h5netcdf", reason="the sensors extra (h5netcdf) is not installed")
+    lat = np.linspace(30.5, 30.8, 31)
+    lon = np.linspace(120.1, 120.4, 41)
+    # a plane in degrees: bilinear interpolation reproduces it exactly
+    z = 30.0 + 200.0 * (lat[:, None] - 30.6333) - 80.0 * (lon[None, :] - 120.2)
+    xr.Dataset({"elevation": (("lat", "lon"), -z)}, coords={"lat": lat, "lon": lon}).to_netcdf(
+        tmp_path / "bathy.nc", engine="h5netcdf")
+    suite = {"schema_version": 1, "dvl": {"rate": "2 Hz", "lever_arm": vec(LEVER_DVL, "m"),
+                                          "min_altitude": "1 m", "max_altitude": "80 m"}}
+    mission = sensor_mission(tmp_path, suite, start_depth="5 m", seabed={"grid": "bathy.nc"},
+                             segments=[{"duration": "60 s"}, {"duration": "60 s", "rudder": "20 deg"}])
+    out = tmp_path / "grid.h5"
+    r = uuvgen("generate", mission, "-o", out, "-q")
+    assert r.returncode == 0, r.stderr
+    with h5py.File(out, "r") as f:
+        nav = {k: f["nav"][k][()] for k in f["nav"]}
+        dvl = {k: v[()] for k, v in f["aiding/dvl"].items()}
+        assert f["aiding/dvl"].attrs["seabed"] == "grid"
+    idx = rows_of(nav, dvl["t_valid"])
+    for k, j in enumerate(idx):
+        la, lo, de = point(nav, j, LEVER_DVL)
+        want = 30.0 + 200.0 * (math.degrees(la) - 30.6333) - 80.0 * (math.degrees(lo) - 120.2) - de
+        assert abs(dvl["altitude_true"][k] - want) < 1e-9 * 40
+    assert dvl["bottom_lock"].all()
+    # a grid that is not there, or not a bathymetry grid: one line, exit 2
+    (tmp_path / "bathy.nc").write_text("not netcdf")
+    r = uuvgen("generate", mission, "-o", tmp_path / "x.h5")
+    assert r.returncode == 2 and "seabed.grid" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_usbl_without_a_transceiver_and_a_date_beyond_the_wmm_are_errors(tmp_path):
+    import yaml
+
+    suite = {"schema_version": 1, "usbl": {"rate": "1 Hz"}, "magnetometer": {"rate": "1 Hz"}}
+    mission = sensor_mission(tmp_path, suite, start_depth="5 m", segments=[{"duration": "20 s"}])
+    m = yaml.safe_load(mission.read_text())
+    del m["acoustics"]
+    mission.write_text(yaml.safe_dump(m))
+    r = uuvgen("generate", mission, "-o", tmp_path / "x.h5")
+    assert r.returncode == 2 and "acoustics.usbl: required key is missing" in r.stderr
+    m["acoustics"] = {"usbl": {"lat": "30 deg", "lon": "120 deg"}}
+    m["date"] = "2031-01-01"
+    mission.write_text(yaml.safe_dump(m))
+    r = uuvgen("generate", mission, "-o", tmp_path / "x.h5")
+    assert r.returncode == 2 and "date:" in r.stderr and "2025" in r.stderr
+    assert not (tmp_path / "x.h5").exists()

@@ -6,18 +6,19 @@ import typer
 
 from uuvgen.cli.common import guarded, print_json
 
-KINDS = ("mission", "vehicle", "imu", "thresholds")
+KINDS = ("mission", "vehicle", "imu", "sensors", "thresholds")
 MODELS = {"mission": ("uuvgen.config.mission", "Mission"),
           "vehicle": ("uuvgen.config.vehicle", "Vehicle"),
           "imu": ("uuvgen.config.imu", "ImuSpec"),
+          "sensors": ("uuvgen.config.sensors", "SensorSuite"),
           "thresholds": ("uuvgen.evaluate.thresholds", "Thresholds")}
 
 
 def register(app: typer.Typer) -> None:
     @app.command("schema", no_args_is_help=True)
     @guarded
-    def schema_cmd(kind: str = typer.Argument(..., help="mission, vehicle, imu or thresholds")) -> None:
-        """Print the JSON Schema of a mission, vehicle, IMU or thresholds file.
+    def schema_cmd(kind: str = typer.Argument(..., help="mission, vehicle, imu, sensors or thresholds")) -> None:
+        """Print the JSON Schema of a mission, vehicle, IMU, sensor-suite or thresholds file.
 
         Example: uuvgen schema mission > mission.schema.json
 
