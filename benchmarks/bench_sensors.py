@@ -37,7 +37,8 @@ def main() -> int:
         m["sensors"] = str(ROOT / "vehicles" / "sensors" / "remus100.yaml")
         m["seabed"] = {"depth": "400 m"}
         m["date"] = "2026-06-15"
-        m["acoustics"] = {"usbl": {"lat": "30.63 deg", "lon": "120.21 deg"}}
+        m["acoustics"] = {"usbl": {"lat": "30.63 deg", "lon": "120.21 deg"},
+                          "lbl": [{"lat": "30.63 deg", "lon": "120.21 deg", "depth": "390 m"}]}
         mission = Path(tmp) / "table3-sensors.yaml"
         mission.write_text(yaml.safe_dump(m, sort_keys=False))
         out = Path(tmp) / "run.h5"

@@ -1,6 +1,6 @@
 # A short survey with every aiding sensor: a surface run with GNSS, a dive to a plane
-# seabed, two survey legs with a turn (DVL bottom lock, USBL fixes from a ship, depth,
-# magnetometer), a climb back to the surface and GNSS again. A 0.2 m/s current sets to the
+# seabed, two survey legs with a turn (DVL bottom lock, USBL fixes from a ship, LBL ranges,
+# depth, magnetometer), a climb back to the surface and GNSS again. A 0.2 m/s current sets to the
 # east. The paper's vehicle (Table 2) with the REMUS-100-like suite.
 schema_version: 1
 name: survey
@@ -18,6 +18,10 @@ acoustics:
     track:
       - {time: 0 s, lat: 30.6330 deg, lon: 120.2000 deg}
       - {time: 1200 s, lat: 30.6330 deg, lon: 120.2300 deg}
+  lbl:
+    - {lat: 30.6340 deg, lon: 120.2050 deg, depth: 39 m}
+    - {lat: 30.6300 deg, lon: 120.2150 deg, depth: 40 m}
+    - {lat: 30.6360 deg, lon: 120.2200 deg, depth: 40 m}
 segments:
   - {duration: 120 s, note: on the surface (GNSS)}
   - {duration: 100 s, pitch: -6 deg, note: dive}

@@ -47,7 +47,10 @@ IDEAL_SUITE = {
     "usbl": {"rate": "0.5 Hz", "latency": "0.1 s", "lever_arm": vec(LEVER_USBL, "m"),
              "sound_speed": "1480 m/s"},
     "magnetometer": {"rate": "10 Hz", "misalignment": vec(MIS_MAG, "deg")},
+    "lbl": {"rate": "0.5 Hz", "lever_arm": vec(LEVER_USBL, "m"), "sound_speed": "1490 m/s",
+            "max_range": "1500 m"},
 }
+LBL_SITES = [(30.634, 120.199, 35.0), (30.630, 120.205, 32.0), (30.64, 120.22, 30.0)]
 
 
 def vehicle_with_sway_heave():
@@ -69,7 +72,9 @@ def sensor_mission(tmp_path, suite, name="s", seed=3, segments=None, start_depth
                   "heading": "30 deg", "speed": "2 m/s"},
         "current": {"speed": "0.3 m/s", "towards": "120 deg"},
         "seabed": seabed or {"depth": "30 m", "slope_north": "1 %", "slope_east": "-0.5 %"},
-        "acoustics": {"usbl": {"lat": "30.630 deg", "lon": "120.205 deg", "depth": "1 m"}},
+        "acoustics": {"usbl": {"lat": "30.630 deg", "lon": "120.205 deg", "depth": "1 m"},
+                      "lbl": [{"lat": f"{a} deg", "lon": f"{b} deg", "depth": f"{c} m"}
+                              for a, b, c in LBL_SITES]},
         "segments": segments or [
             {"duration": "40 s"},
             {"duration": "60 s", "pitch": "-15 deg"},
@@ -246,6 +251,24 @@ def test_usbl_range_is_the_slant_range_and_its_stamp_adds_the_travel_time(ideal_
     assert u["valid"].all()
 
 
+def test_lbl_ranges_are_slant_ranges_with_their_two_way_travel_times(ideal_run):
+    nav, aiding, _, _, _ = ideal_run
+    lbl = aiding["lbl"]
+    idx = rows_of(nav, lbl["t_valid"])
+    sites = [ecef(math.radians(a), math.radians(b), c) for a, b, c in LBL_SITES]
+    for k, j in enumerate(idx):
+        pt = ecef(*point(nav, j, LEVER_USBL))
+        r = np.array([np.linalg.norm(pt - s) for s in sites])
+        rel_close(lbl["range_true"][k], r)
+        rel_close(lbl["travel_time_true"][k], 2 * r / 1490.0)
+        np.testing.assert_array_equal(lbl["valid"][k].astype(bool), r <= 1500.0)
+        assert abs(lbl["t"][k] - lbl["t_valid"][k] - 2 * r.max() / 1490.0) < 1e-9
+    ok = lbl["valid"].astype(bool)
+    assert ok.any() and (~ok).any()  # the far transponder is out of range
+    rel_close(lbl["range"][ok], lbl["range_true"][ok])
+    assert np.isnan(lbl["range"][~ok]).all()
+
+
 def test_magnetometer_is_the_rotated_wmm_field_and_the_compass_gives_the_heading(ideal_run):
     nav, aiding, _, _, _ = ideal_run
     m = aiding["magnetometer"]
@@ -277,7 +300,7 @@ def test_root_attributes_keep_the_suite_and_info_lists_each_sensor(ideal_run):
     import json
 
     d = json.loads(r.stdout)
-    assert set(d["sensors"]) == set(aiding) == {"dvl", "pressure", "gnss", "usbl", "magnetometer"}
+    assert set(d["sensors"]) == set(aiding) == {"dvl", "pressure", "gnss", "usbl", "lbl", "magnetometer"}
     assert d["sensors"]["dvl"]["rate_hz"] == 5.0
     assert d["sensors"]["dvl"]["samples"] == len(aiding["dvl"]["t"])
     assert d["sensors"]["gnss"]["fix"] == int(aiding["gnss"]["fix"].sum())

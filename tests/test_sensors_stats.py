@@ -126,6 +126,22 @@ def test_usbl_range_dependent_noise_dropouts_and_outliers():
     within(float(bad.std()), math.sqrt(30.0 ** 2 + float(np.mean(rec["sigma"][outlier] ** 2))))
 
 
+def test_lbl_range_noise_and_dropouts():
+    from dataclasses import replace
+
+    from uuvgen.config.sensors import Site
+
+    sites = tuple(Site.model_validate({"lat": f"{la} deg", "lon": "120 deg", "depth": "100 m"})
+                  for la in (29.995, 30.004))
+    s = suite(lbl={"rate": "100 Hz", "range_noise": "0.2 m", "dropout_probability": 0.1})
+    rec = simulate(s, synthetic_truth(), replace(ctx(), lbl_sites=sites))["lbl"]
+    valid = rec["valid"].astype(bool)
+    binomial_ok(int((~valid).sum()), valid.size, 0.1)
+    e = (rec["range"] - rec["range_true"])[valid]
+    within(float(e.std()), 0.2)
+    assert abs(float(e.mean())) < 4 * 0.2 / math.sqrt(e.size)
+
+
 def test_magnetometer_hard_soft_iron_and_noise():
     soft = [[1.02, 0.01, 0.0], [0.01, 0.97, 0.005], [0.0, 0.005, 1.01]]
     s = suite(magnetometer={"rate": "100 Hz", "hard_iron": ["300 nT", "-200 nT", "150 nT"],

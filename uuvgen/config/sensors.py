@@ -205,6 +205,23 @@ class UsblSpec(_Timing):
         return self
 
 
+class LblSpec(_Timing):
+    """Ranges to seabed transponders by two-way travel time (``uuvgen.sensors.lbl``); the
+    transponders are the mission's ``acoustics.lbl``."""
+
+    range_noise: Length = Field(0.0, description="white noise std of each range")
+    sound_speed: Speed = Field(1500.0, description="mean sound speed of the acoustic paths")
+    max_range: Length = Field(10000.0, description="no reply beyond this slant range")
+    dropout_probability: Probability = Field(0.0, description="probability a reply is lost")
+
+    @model_validator(mode="after")
+    def _lbl(self):
+        self._nonneg_fields("range_noise", "max_range")
+        if not 100.0 <= self.sound_speed <= 3000.0:
+            raise ValueError(f"sound_speed must be within [100, 3000] m/s (got {self.sound_speed:g})")
+        return self
+
+
 def _parse_matrix(value: Any) -> tuple[Vec3, Vec3, Vec3]:
     if isinstance(value, str | bytes) or not isinstance(value, Sequence) or len(value) != 3:
         raise ValueError("expected a 3 x 3 matrix: a list of three rows of three numbers")
@@ -247,7 +264,7 @@ class MagnetometerSpec(_Timing):
         return self
 
 
-SENSOR_KINDS = ("dvl", "pressure", "gnss", "usbl", "magnetometer")
+SENSOR_KINDS = ("dvl", "pressure", "gnss", "usbl", "lbl", "magnetometer")
 
 
 class SensorSuite(Model):
@@ -260,6 +277,7 @@ class SensorSuite(Model):
     pressure: PressureSpec | None = None
     gnss: GnssSpec | None = None
     usbl: UsblSpec | None = None
+    lbl: LblSpec | None = None
     magnetometer: MagnetometerSpec | None = None
 
     def sensors(self) -> list[tuple[str, _Timing]]:
@@ -332,6 +350,7 @@ class Acoustics(Model):
     """Where the acoustic positioning hardware is."""
 
     usbl: UsblSite | None = None
+    lbl: list[Site] | None = Field(None, min_length=1, description="LBL seabed transponders")
 
 
 def mission_date(value: _dt.date | None) -> float:

@@ -33,8 +33,8 @@ def write_aiding(f: Any, records: dict) -> None:
 
 
 def read_aiding(path: str | Path) -> dict[str, dict[str, Any]]:
-    """{sensor: {"attrs": {...}, "units": {ds: units}, ds: array, ...}} of a trajectory artefact
-    (empty when it has no /aiding)."""
+    """{sensor: {"attrs": {...}, "units": {ds: units}, "columns": {ds: [names]}, ds: array, ...}}
+    of a trajectory artefact (empty when it has no /aiding)."""
     from uuvgen.io.artefact import _decode, open_artefact
 
     out: dict[str, dict[str, Any]] = {}
@@ -43,10 +43,12 @@ def read_aiding(path: str | Path) -> dict[str, dict[str, Any]]:
             return out
         for name, g in f[GROUP].items():
             entry: dict[str, Any] = {"attrs": {k: _decode(v) for k, v in g.attrs.items()},
-                                     "units": {}}
+                                     "units": {}, "columns": {}}
             for ds_name, ds in g.items():
                 entry[ds_name] = ds[()]
                 entry["units"][ds_name] = _decode(ds.attrs.get("units", ""))
+                if "columns" in ds.attrs:
+                    entry["columns"][ds_name] = str(_decode(ds.attrs["columns"])).split(",")
             out[name] = entry
     return out
 

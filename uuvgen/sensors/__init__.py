@@ -49,12 +49,13 @@ class Context:
     seabed: SeabedModel | None
     usbl_site: UsblSite | None
     year: float
+    lbl_sites: tuple = ()
 
 
 def _module(kind: str):
-    from uuvgen.sensors import dvl, gnss, magnetometer, pressure, usbl
+    from uuvgen.sensors import dvl, gnss, lbl, magnetometer, pressure, usbl
 
-    return {"dvl": dvl, "pressure": pressure, "gnss": gnss, "usbl": usbl,
+    return {"dvl": dvl, "pressure": pressure, "gnss": gnss, "usbl": usbl, "lbl": lbl,
             "magnetometer": magnetometer}[kind]
 
 
@@ -65,9 +66,10 @@ def context(mission, mission_path: str | None = None) -> Context:
     seabed = None if mission.seabed is None else SeabedModel(
         mission.seabed, mission.start.lat, mission.start.lon, base, source)
     usbl = mission.acoustics.usbl if mission.acoustics is not None else None
+    lbl = tuple(mission.acoustics.lbl or ()) if mission.acoustics is not None else ()
     n = int(np.floor(mission.duration * mission.rate + 1e-9)) + 1
     return Context(int(mission.seed), float(mission.start.time), 1.0 / mission.rate, n, seabed,
-                   usbl, mission_date(mission.date))
+                   usbl, mission_date(mission.date), lbl)
 
 
 def check_suite(suite: SensorSuite, mission, suite_path: str, mission_path: str) -> Context:
@@ -99,6 +101,9 @@ def check_suite(suite: SensorSuite, mission, suite_path: str, mission_path: str)
     if suite.usbl is not None and ctx.usbl_site is None:
         raise ConfigError(f"{msrc}: acoustics.usbl: required key is missing (the suite {src} has "
                           "a USBL; give the transceiver's lat, lon or a ship track)")
+    if suite.lbl is not None and not ctx.lbl_sites:
+        raise ConfigError(f"{msrc}: acoustics.lbl: required key is missing (the suite {src} has "
+                          "an LBL; give the transponders as a list of lat, lon, depth)")
     if suite.magnetometer is not None:
         from uuvgen.sensors.magnetometer import check_date
 

@@ -15,6 +15,9 @@
 #    are this file's choice for a small-boat system.
 #  - GNSS: a single-frequency receiver, 1.5 m horizontal and 3 m vertical 1-sigma, 1 Hz,
 #    fixes while the mast antenna (0.3 m above the hull) is out of the water.
+#  - LBL: the REMUS 100 navigates with 20-30 kHz LBL transponders (its original aiding, with
+#    the DVL); 0.15 m range noise, 5 % lost replies, 1500 m range are this file's choice for
+#    that class of system.
 #  - Magnetometer: a tilt-compensated fluxgate compass (e.g. PNI TCM class: 0.3 deg heading
 #    accuracy), 50 nT noise, a small uncompensated hard iron.
 schema_version: 1
@@ -58,6 +61,13 @@ usbl:
   dropout_probability: 0.05
   outlier_probability: 0.01
   outlier_noise: 20 m
+lbl:
+  rate: 0.1 Hz
+  lever_arm: [0.2 m, 0.0 m, -0.10 m]
+  range_noise: 0.15 m
+  sound_speed: 1500 m/s
+  max_range: 1500 m
+  dropout_probability: 0.05
 magnetometer:
   rate: 10 Hz
   lever_arm: [0.5 m, 0.0 m, 0.0 m]

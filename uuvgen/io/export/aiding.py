@@ -89,15 +89,13 @@ def write_csv(source, out_dir: Path, window: tuple[float, float]) -> tuple[list[
     return files, counts
 
 
-_COLUMNS = {3: ("x", "y", "z"), 4: ("b1", "b2", "b3", "b4")}
-
-
 def _column_names(rec: dict, ds: str, n: int) -> list[str]:
-    if n == 1:
+    """``ds`` for a 1-D dataset, ``ds_<column>`` (the dataset's ``columns``) otherwise."""
+    if n == 1 and np.ndim(rec[ds]) == 1:
         return [ds]
-    if ds == "field_n":
-        return [f"{ds}_{c}" for c in ("north", "east", "down")]
-    labels = _COLUMNS.get(n, tuple(str(i) for i in range(n)))
+    labels = rec.get("columns", {}).get(ds)
+    if not labels or len(labels) != n:
+        labels = [str(i + 1) for i in range(n)]
     return [f"{ds}_{c}" for c in labels]
 
 
