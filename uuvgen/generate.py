@@ -418,12 +418,17 @@ def generate_to_file(inputs: Inputs, path, model: str = "laav",
         finite.check_imu((s.dtheta, s.dv), (dtheta, dv))
         out.write_imu(t[1:], dt, dtheta, dv, s.dtheta, s.dv)
         out.write_commands(_commands(table, mission.start.time))
+        records = {}
         if aiding is not None:
             from uuvgen.io.aiding import write_aiding
 
-            write_aiding(out.f, aiding.finish(t, s.lat, s.lon, s.depth, current))
+            records = aiding.finish(t, s.lat, s.lon, s.depth, current)
+            write_aiding(out.f, records)
         out.set_attrs(_attrs(inputs, model, motion, s.nodes))
-    return stats.summary(out.attrs, t, s.lat, s.lon, s.depth, dt, path)
+    info = stats.summary(out.attrs, t, s.lat, s.lon, s.depth, dt, path)
+    if records:
+        info["sensors"] = {name: rec.samples for name, rec in records.items()}
+    return info
 
 
 def _aiding_collector(inputs: Inputs):

@@ -97,6 +97,8 @@ def _print_summary(info: dict) -> None:
         ("IMU errors", f"{info['imu']} (seed {info['seed']})"),
         ("output", info["output"]),
     ]
+    if info.get("sensors"):  # the aiding sensors: samples per sensor
+        rows.insert(-1, ("aiding sensors", ", ".join(f"{k} {n}" for k, n in info["sensors"].items())))
     for k, v in rows:
         t.add_row(f"[bold]{k}[/bold]", v)
     console().print(t)
