@@ -94,6 +94,7 @@ def navigate_trajectory(traj: Trajectory, aiding_groups: dict, source: str = "ru
         "states": res.dim, "epochs": int(len(res.epoch_t)), "wall_s": wall,
         "sensors": {a.name: {"kind": a.kind, "samples": int(len(a.t))} for a in inputs.aiding},
         "sensor_errors_estimated": res.extra, "unmodelled": inputs.unmodelled,
+        "unused": inputs.unused,
         "initial_error": initial_error, "gate_probability": gate_probability,
         "usbl_gate": usbl_gate, "nis": {}}
     for name, rec in res.innovations.items():

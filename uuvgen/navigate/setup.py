@@ -65,6 +65,7 @@ class FilterInputs:
     extra_states: dict[str, float]
     extra_noise: dict[str, float]
     unmodelled: list[str] = field(default_factory=list)
+    unused: list[str] = field(default_factory=list)
     outliers: dict[str, np.ndarray] = field(default_factory=dict)
 
 
@@ -231,9 +232,12 @@ def filter_inputs(traj, aiding_groups: dict, use: list[str] | None, source: str,
             a = _usbl(name, spec, g, out, usbl_gate)
         elif build is not None:
             a = build(name, spec, g, out)
+        elif use is None:   # all sensors asked for: say which one is left out
+            out.unused.append(f"{name} ({kind}: not a measurement this filter uses)")
+            continue
         else:
-            raise InputError(f"{source}: /aiding/{name}: kind {kind!r} is not one the filter "
-                             f"uses ({', '.join(SENSOR_KINDS)})")
+            raise InputError(f"{source}: --aiding names {name!r}, a {kind} sensor, which the "
+                             f"filter does not use (it uses: {', '.join(SENSOR_KINDS)})")
         if a is not None and len(a.t):
             out.aiding.append(a)
     return out
