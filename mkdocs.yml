@@ -58,6 +58,7 @@ nav:
       - generate: guide/generate.md
       - Aiding sensors: guide/sensors.md
       - check: guide/check.md
+      - navigate: guide/navigate.md
       - schema: guide/schema.md
       - import: guide/import.md
       - evaluate: guide/evaluate.md
@@ -89,6 +90,7 @@ nav:
       - uuvgen.model: reference/model.md
       - uuvgen.nav: reference/nav.md
       - uuvgen.sensors: reference/sensors.md
+      - uuvgen.navigate: reference/navigate.md
       - uuvgen.segment: reference/segment.md
       - uuvgen.identify: reference/identify.md
       - uuvgen.evaluate: reference/evaluate.md

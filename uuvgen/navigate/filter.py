@@ -141,6 +141,7 @@ class ReferenceFilter:
         self._chi2: dict[int, float] = {}
         self._last_rate = np.zeros(3)   # bias-corrected w_ib^b at the current sample (rad/s)
         self._prev_rate = np.zeros(3)   # mean rate of the last interval (rad/s)
+        self._c_bn: np.ndarray | None = None   # C_b^n of the current quaternion (cached)
 
     # -- propagation -----------------------------------------------------------------------
     def propagate(self, dtheta: np.ndarray, dv: np.ndarray):
@@ -151,7 +152,7 @@ class ReferenceFilter:
         ba = self.bias_a + self.bias_a_gm
         rows = self.ins.advance(dtheta - bg * self.dt, dv - ba * self.dt)
         interval = n * self.dt
-        c_bn = np.array(dcm_parts_from_quat(*self.ins.q))
+        self._c_bn = c_bn = np.array(dcm_parts_from_quat(*self.ins.q))
         f_n = c_bn @ ((dv.sum(axis=0) / interval) - ba)
         f = self.model.system(self.ins.lat, -self.ins.depth, self.ins.vel, c_bn, f_n)
         phi, qd = discretise(f, self.model.noise_density(c_bn), interval)
@@ -198,6 +199,7 @@ class ReferenceFilter:
         ins = self.ins
         phi = dx[ATT]
         ins.q = quat_mul(quat_from_rotvec(float(phi[0]), float(phi[1]), float(phi[2])), ins.q)
+        self._c_bn = None
         dv = dx[VEL]
         ins.vel = tuple(float(a - b) for a, b in zip(ins.vel, dv, strict=True))
         ins.prev_vel = tuple(float(a - b) for a, b in zip(ins.prev_vel, dv, strict=True))
@@ -215,7 +217,9 @@ class ReferenceFilter:
 
     # -- measurement models at the current state ----------------------------------------------
     def residual(self, a: Aiding, j: int, k: int, hist) -> meas.Residual:
-        c_bn = np.array(dcm_parts_from_quat(*self.ins.q))
+        if self._c_bn is None:
+            self._c_bn = np.array(dcm_parts_from_quat(*self.ins.q))
+        c_bn = self._c_bn
         z = a.z[j]
         cov = a.cov_at(j)
         if a.kind == "dvl":
@@ -317,13 +321,15 @@ def run(dtheta: np.ndarray, dv: np.ndarray, dt: float, t0: float, init, p0_sigma
 
     store(0)
     inn = {a.name: Innovations(dim=a.z.shape[1]) for a in aiding}
-    ep_k: list[int] = []
-    sig: list[np.ndarray] = []
-    pnav: list[np.ndarray] = []
-    bg: list[np.ndarray] = []
-    ba: list[np.ndarray] = []
     k_prev = 0
     events = _epochs(aiding, t0, dt, m)
+    n_ep = len({e[0] for e in events})
+    ep_k = np.empty(n_ep, dtype=np.int64)
+    var = np.empty((n_ep, flt.dim))
+    pnav = np.empty((n_ep, 9, 9))
+    bg = np.empty((n_ep, 3))
+    ba = np.empty((n_ep, 3))
+    e = 0
     for i, (k, s, j) in enumerate(events):
         if k > k_prev:
             advance(k_prev, k)
@@ -340,16 +346,16 @@ def run(dtheta: np.ndarray, dv: np.ndarray, dt: float, t0: float, init, p0_sigma
         last_at_epoch = i + 1 == len(events) or events[i + 1][0] != k
         if last_at_epoch:
             store(k)
-            ep_k.append(k)
-            sig.append(np.sqrt(np.diag(flt.p)))
-            pnav.append(flt.p[:9, :9].copy())
-            bg.append(flt.bias_g + flt.bias_g_gm)
-            ba.append(flt.bias_a + flt.bias_a_gm)
+            ep_k[e] = k
+            var[e] = flt.p.diagonal()
+            pnav[e] = flt.p[:9, :9]
+            bg[e] = flt.bias_g + flt.bias_g_gm
+            ba[e] = flt.bias_a + flt.bias_a_gm
+            e += 1
     advance(k_prev, m)
-    epoch_index = np.asarray(ep_k, dtype=np.int64)
+    epoch_index = ep_k
     return FilterResult(
         t=t0 + np.arange(m + 1) * dt, lat=lat, lon=lon, depth=dep, att=euler_from_quat(qs),
         vel_n=vel, epoch_t=t0 + epoch_index * dt, epoch_index=epoch_index,
-        sigma=np.array(sig).reshape(-1, flt.dim), gyro_bias=np.array(bg).reshape(-1, 3),
-        accel_bias=np.array(ba).reshape(-1, 3), innovations=inn, dim=flt.dim,
-        covariance_nav=np.array(pnav).reshape(-1, 9, 9), extra=dict(flt.extra_estimate))
+        sigma=np.sqrt(var), gyro_bias=bg, accel_bias=ba, innovations=inn, dim=flt.dim,
+        covariance_nav=pnav, extra=dict(flt.extra_estimate))
