@@ -525,3 +525,25 @@ def test_usbl_without_a_transceiver_and_a_date_beyond_the_wmm_are_errors(tmp_pat
     r = uuvgen("generate", mission, "-o", tmp_path / "x.h5")
     assert r.returncode == 2 and "date:" in r.stderr and "2025" in r.stderr
     assert not (tmp_path / "x.h5").exists()
+
+
+def test_the_psins_baseline_gets_the_same_sensors_and_info_prints_them(tmp_path):
+    suite = {"schema_version": 1, "dvl": {"rate": "3 Hz", "min_altitude": "1 m", "max_altitude": "60 m"},
+             "gnss": {"rate": "1 Hz"}}
+    mission = sensor_mission(tmp_path, suite, start_depth="5 m",
+                             segments=[{"duration": "30 s"}, {"duration": "30 s", "rudder": "10 deg"}])
+    out = tmp_path / "psins.h5"
+    r = uuvgen("generate", mission, "-o", out, "--model", "psins")
+    assert r.returncode == 0, r.stderr
+    assert "aiding sensors" in r.stdout and "dvl 181" in r.stdout  # 3 Hz over 60 s: 181 samples
+    with h5py.File(out, "r") as f:
+        nav = {k: f["nav"][k][()] for k in ("t", "att", "vel_n", "rate_b")}
+        dvl = {k: f["aiding/dvl"][k][()] for k in ("t_valid", "vel_true")}
+    # 3 Hz at 20 Hz: the nearest truth rows, k / 3 s rounded to the 0.05 s grid
+    np.testing.assert_allclose(dvl["t_valid"], np.rint(np.arange(181) / 3 / 0.05) * 0.05, atol=1e-9)
+    idx = rows_of(nav, dvl["t_valid"])
+    for k, j in enumerate(idx[::20]):
+        want = c_bn(*nav["att"][j]).T @ nav["vel_n"][j]  # no lever arm, no misalignment
+        rel_close(dvl["vel_true"][k * 20], want)
+    r = uuvgen("info", out)
+    assert r.returncode == 0 and "aiding sensors" in r.stdout and "bottom_lock" in r.stdout
