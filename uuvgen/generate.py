@@ -278,50 +278,60 @@ def _commands(table, t0: float) -> Commands:
 
 
 def current_vector(mission) -> tuple[float, float, float] | None:
-    """The mission's steady current as a NED vector (m/s), or None when it gives none."""
-    if mission.current is None:
+    """The mission's current as a NED vector (m/s) when it is uniform and steady, else None
+    (none, or one that varies: ``current_field``)."""
+    if mission.current is None or not mission.current.steady:
         return None
     north, east = mission.current.n_e
     return (north, east, 0.0)
 
 
-def _current_rows(mission, n: int) -> np.ndarray | None:
-    c = current_vector(mission)
-    return None if c is None else np.tile(np.asarray(c, float), (n, 1))
+def current_field(mission, source: str = "mission"):
+    """The mission's current as a ``uuvgen.nav.current.CurrentField`` (None when it gives
+    none); a realisation it cannot hold is a ``ConfigError`` naming ``source``."""
+    from uuvgen.nav.current import from_mission
+
+    try:
+        return from_mission(mission)
+    except ValueError as exc:
+        raise ConfigError(f"{source}: current.variation: {exc}") from None
 
 
-def _body_velocity(inputs: Inputs, model: str, mission, att, vel_n, speed) -> np.ndarray:
-    """V^b through the water: [u, 0, 0] (the paper's, and PSINS's) unless the LAAV vehicle has
-    sway/heave terms; then C_n^b (V^n - current), i.e. [u, k_v u r, k_w u theta]."""
-    vehicle = inputs.vehicle
-    if model != "laav" or (vehicle.yaw.sway == 0.0 and vehicle.pitch.heave == 0.0):
-        vel_b = np.zeros((len(speed), 3))
-        vel_b[:, 0] = speed
-        return vel_b
-    from uuvgen.nav.rotation import dcm_nb
-
-    rel = np.asarray(vel_n, float)
+def _current_rows(mission, field, t: np.ndarray, depth: np.ndarray) -> np.ndarray | None:
+    """The current at every truth sample (n, 3), NED m/s; None without one. A uniform steady
+    current is its vector on every row; a varying one is evaluated at the samples' times
+    (from the mission start) and depths, the values the synthesis used."""
+    if field is None:
+        return None
     c = current_vector(mission)
     if c is not None:
-        rel = rel - np.asarray(c, float)
-    return np.einsum("nji,nj->ni", dcm_nb(att), rel)
+        return np.tile(np.asarray(c, float), (len(t), 1))
+    return field.values(t, depth)
+
+
+def _max_speed(mission) -> float:
+    """The largest speed setting (m/s): a bound on the depth rate for the current's bandwidth."""
+    return max([mission.start.speed] + [s.speed for s in mission.segments if s.speed is not None])
 
 
 def _synthesize(inputs: Inputs, model: str, transition_s, progress, sink=None):
     from uuvgen.nav.synthesis import synthesize
 
     mission = inputs.mission
+    field = current_field(mission, shown_path(inputs.mission_path))
     try:
         motion, table = build_motion(inputs, model, transition_s)
         s = synthesize(motion, mission.start.lat, mission.start.lon, mission.start.depth,
                        mission.rate, mission.duration, mission.gravity, earth.G_PAPER,
-                       progress=progress, sink=sink, current_n=current_vector(mission))
+                       progress=progress, sink=sink,
+                       current_n=current_vector(mission) if field is None or field.steady else field,
+                       max_depth_rate_mps=1.5 * _max_speed(mission))
     except (OverflowError, FloatingPointError, ZeroDivisionError) as exc:
         raise ConfigError(f"{shown_path(inputs.vehicle_path)} with "
                           f"{shown_path(inputs.mission_path)}: the model overflows "
                           f"({type(exc).__name__}: {exc}); the vehicle or mission values are "
                           "outside what it can compute") from None
-    return motion, table, s
+    return motion, table, s, field
 
 
 def generate(inputs: Inputs, model: str = "laav", transition_s: float | None = None,
@@ -331,17 +341,16 @@ def generate(inputs: Inputs, model: str = "laav", transition_s: float | None = N
 
     mission = inputs.mission
     check_inputs(inputs)
-    motion, table, s = _synthesize(inputs, model, transition_s, progress)
+    motion, table, s, field = _synthesize(inputs, model, transition_s, progress)
     dt = 1.0 / mission.rate
     dtheta, dv = apply_imu_errors(s.dtheta, s.dv, dt, inputs.imu, mission.seed)
     finite = _NonFinite(inputs)
-    finite.check("truth (attitude, velocity, rates)", s.att, s.vel_n, s.rate_b, s.speed)
+    finite.check("truth (attitude, velocity, rates)", s.att, s.vel_n, s.rate_b, s.vel_b)
     finite.check("positions", s.lat, s.lon, s.depth)
     finite.check_imu((s.dtheta, s.dv), (dtheta, dv))
-    vel_b = _body_velocity(inputs, model, mission, s.att, s.vel_n, s.speed)
     t = s.t + mission.start.time
     nav = Nav(t=t, lat=s.lat, lon=s.lon, depth=s.depth, att=s.att, vel_n=s.vel_n,
-              vel_b=vel_b, rate_b=s.rate_b, current_n=_current_rows(mission, len(t)))
+              vel_b=s.vel_b, rate_b=s.rate_b, current_n=_current_rows(mission, field, s.t, s.depth))
     imu = ImuData(t=t[1:], gyro=dtheta / dt, accel=dv / dt, gyro_true=s.dtheta / dt,
                   accel_true=s.dv / dt, dtheta=dtheta, dv=dv, dtheta_true=s.dtheta,
                   dv_true=s.dv)
@@ -367,18 +376,17 @@ def generate_to_file(inputs: Inputs, path, model: str = "laav",
     stats = _StreamStats()
     finite = _NonFinite(inputs)
     with TrajectoryStream(path, n, force=force) as out:
-        def sink(first, att, vel_n, rate_b, speed):
-            finite.check("truth (attitude, velocity, rates)", att, vel_n, rate_b, speed,
+        def sink(first, att, vel_n, rate_b, vel_b):
+            finite.check("truth (attitude, velocity, rates)", att, vel_n, rate_b, vel_b,
                          first_row=first)
-            out.write_truth_rows(first, att, vel_n, rate_b,
-                                 _body_velocity(inputs, model, mission, att, vel_n, speed))
-            stats.add(first, att, speed)
+            out.write_truth_rows(first, att, vel_n, rate_b, vel_b)
+            stats.add(first, att, np.ascontiguousarray(vel_b[:, 0]))
 
-        motion, table, s = _synthesize(inputs, model, transition_s, progress, sink)
+        motion, table, s, field = _synthesize(inputs, model, transition_s, progress, sink)
         finite.check("positions", s.lat, s.lon, s.depth)
         t = s.t + mission.start.time
         out.write_positions(t, s.lat, s.lon, s.depth)
-        current = _current_rows(mission, len(t))
+        current = _current_rows(mission, field, s.t, s.depth)
         if current is not None:
             out.write_current(current)
         dtheta, dv = apply_imu_errors(s.dtheta, s.dv, dt, inputs.imu, mission.seed)

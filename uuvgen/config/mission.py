@@ -8,7 +8,7 @@ from typing import Literal
 from pydantic import Field, field_validator, model_validator
 
 from uuvgen.config.base import Model, Name, Text
-from uuvgen.config.units import Angle, AngularRate, Duration, Frequency, Length, Speed
+from uuvgen.config.units import Acceleration, Angle, AngularRate, Duration, Frequency, Length, Speed
 
 
 class Start(Model):
@@ -99,25 +99,24 @@ class Segment(Model):
         return self
 
 
-class Current(Model):
-    """A uniform, steady ocean current: the speed and the direction it sets towards
-    (clockwise from north), or its north/east components. The LAAV channels describe the
-    motion through the water; the velocity over ground adds this current."""
+class _Vector(Model):
+    """A horizontal current vector: the speed and the direction it sets towards (clockwise
+    from north), or its north/east components."""
 
     speed: Speed | None = None
     towards: Angle | None = None
     north: Speed | None = None
     east: Speed | None = None
 
-    @model_validator(mode="after")
-    def _form(self):
+    def _vector_form(self, required: bool = True) -> bool:
+        """Check the vector's form; True when one is given (``required``: one must be)."""
         polar = self.speed is not None or self.towards is not None
         cartesian = self.north is not None or self.east is not None
         if polar and cartesian:
             raise ValueError("give speed and towards, or north and east, not both")
         if polar and (self.speed is None or self.towards is None):
             raise ValueError("give both speed and towards")
-        if not polar and not cartesian:
+        if required and not polar and not cartesian:
             raise ValueError("give speed and towards, or north and east")
         if self.speed is not None and self.speed < 0:
             raise ValueError(f"speed must be >= 0 m/s (got {self.speed:g} m/s)")
@@ -127,7 +126,7 @@ class Current(Model):
                 _within(field, value, MAX_CURRENT_MPS, "m/s", 1.0)
         if self.towards is not None:
             _within("towards", self.towards, math.radians(720.0), "deg", math.radians(1.0))
-        return self
+        return polar or cartesian
 
     @property
     def n_e(self) -> tuple[float, float]:
@@ -137,7 +136,100 @@ class Current(Model):
         return float(self.north or 0.0), float(self.east or 0.0)
 
 
+class CurrentLayer(_Vector):
+    """One row of a depth profile: the current at ``depth`` (m, positive down)."""
+
+    depth: Length
+
+    @model_validator(mode="after")
+    def _form(self):
+        self._vector_form()
+        if not -1000.0 <= self.depth <= 12000.0:
+            raise ValueError(f"depth must be within [-1000, 12000] m (got {self.depth:g} m)")
+        return self
+
+
+class CurrentVariation(Model):
+    """A first-order Gauss-Markov variation in time of each horizontal component
+    (``uuvgen.nav.current``): standard deviation ``sigma``, ``correlation_time``, and the
+    ``seed`` of its own random stream (default: the mission's seed; the IMU noise of a seed
+    does not change with it)."""
+
+    sigma: Speed
+    correlation_time: Duration
+    seed: int | None = Field(None, ge=0, lt=2**63, description="0 <= seed < 2**63")
+
+    @model_validator(mode="after")
+    def _ranges(self):
+        if not self.sigma >= 0:
+            raise ValueError(f"sigma must be >= 0 m/s (got {self.sigma:g} m/s)")
+        _within("sigma", self.sigma, MAX_CURRENT_MPS, "m/s", 1.0)
+        if not MIN_CORRELATION_S <= self.correlation_time <= MAX_DURATION_S:
+            raise ValueError(f"correlation_time must be within [{MIN_CORRELATION_S:g}, "
+                             f"{MAX_DURATION_S:g}] s, a slow variation (got "
+                             f"{self.correlation_time:g} s)")
+        return self
+
+
+class CurrentTrend(Model):
+    """A linear change of the current in time from the mission start, per component
+    (m/s^2; e.g. "0.05 m/s/h")."""
+
+    north: Acceleration = 0.0
+    east: Acceleration = 0.0
+
+    @model_validator(mode="after")
+    def _ranges(self):
+        for field in ("north", "east"):
+            _within(field, getattr(self, field), MAX_CURRENT_TREND_MPS2, "m/s^2", 1.0)
+        return self
+
+
+class Current(_Vector):
+    """The ocean current over ground (``uuvgen.nav.current``): a uniform vector (speed and
+    the direction it sets towards, clockwise from north, or north/east components), or a
+    depth ``profile`` (rows of depth and vector, depths strictly increasing); optionally a
+    linear ``trend`` in time and a Gauss-Markov ``variation``. The LAAV channels describe
+    the motion through the water; the velocity over ground adds this current."""
+
+    profile: list[CurrentLayer] | None = None
+    trend: CurrentTrend | None = None
+    variation: CurrentVariation | None = None
+
+    @model_validator(mode="after")
+    def _form(self):
+        if self.profile is None:
+            self._vector_form()
+            return self
+        if self._vector_form(required=False):
+            raise ValueError("give a uniform current (speed and towards, or north and east) "
+                             "or a depth profile, not both")
+        if len(self.profile) < 2:
+            raise ValueError(f"profile needs at least two rows (got {len(self.profile)})")
+        for i in range(1, len(self.profile)):
+            a, b = self.profile[i - 1].depth, self.profile[i].depth
+            if not b > a:
+                raise ValueError(f"profile depths must increase strictly (row {i}: {b:g} m "
+                                 f"after {a:g} m)")
+        return self
+
+    @property
+    def n_e(self) -> tuple[float, float]:
+        """(north, east) components of a uniform current, m/s (at the mission start, when
+        it has a trend or a variation). A depth profile has no single value."""
+        if self.profile is not None:
+            raise ValueError("a current with a depth profile has no single (north, east) value")
+        return super().n_e
+
+    @property
+    def steady(self) -> bool:
+        """True for a uniform current constant in time (no profile, trend or variation)."""
+        return self.profile is None and self.trend is None and self.variation is None
+
+
 MAX_CURRENT_MPS = 20.0     # an ocean current (the fastest tidal races run at ~8 m/s)
+MAX_CURRENT_TREND_MPS2 = 0.01   # a trend in time (a tide turns 2 m/s in ~6 h: 1e-4 m/s^2)
+MIN_CORRELATION_S = 60.0   # a slowly varying current; faster fluctuations are turbulence
 
 
 class Mission(Model):

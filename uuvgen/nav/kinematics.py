@@ -5,7 +5,8 @@ vehicle moves along its body x axis, V^b = [u, 0, 0], so
 
     V^n = C_b^n [u, 0, 0]^T = u [cos(theta) cos(psi), cos(theta) sin(psi), -sin(theta)]
 
-(through the water; a steady current adds to it, ``over_ground``). A vehicle with sway and
+(through the water; the current adds to it, ``over_ground``, and a varying one adds its
+rate to dV^n/dt). A vehicle with sway and
 heave terms (``yaw.sway``: v = k_v u r, ``pitch.heave``: w = k_w u theta) moves with
 V^b = [u, v, w]; then V^n = C_b^n V^b and dV^n/dt = C_b^n (dV^b/dt + omega x V^b). And the body rates
 follow from the Euler rates by the exact ZYX relation (Eq. 13, not its small-angle form
@@ -22,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uuvgen.nav.current import CurrentSample
 from uuvgen.nav.motion import MotionSample
 from uuvgen.nav.rotation import Parts, dcm_nb_parts
 
@@ -94,12 +96,22 @@ def _full(m: MotionSample, c: Parts, rate, u, du) -> BodyKinematics:
     return BodyKinematics(c, rate, vel, dvel)
 
 
-def over_ground(kin: BodyKinematics, current_n: tuple[float, float, float] | None) -> BodyKinematics:
-    """``kin`` with a uniform, steady current ``current_n`` (NED, m/s) added to V^n: the
-    velocity over ground is C_b^n V^b + current. A steady current has no time derivative, so
-    dV^n/dt is unchanged (it adds no specific force, only Coriolis and transport-rate terms
-    through V^n). ``None``: no current, ``kin`` itself."""
+def over_ground(kin: BodyKinematics,
+                current_n: tuple[float, float, float] | CurrentSample | None) -> BodyKinematics:
+    """``kin`` with the current added to V^n: the velocity over ground is C_b^n V^b + c.
+
+    ``current_n``: None (no current: ``kin`` itself); a uniform steady NED vector (m/s),
+    which has no time derivative, so dV^n/dt is unchanged (it adds no specific force, only
+    Coriolis and transport-rate terms through V^n); or a ``nav.current.CurrentSample`` of a
+    varying current at the same instants, whose rate along the path dc/dt (m/s^2) joins
+    dV^n/dt, so the specific force feels it. The current is horizontal: v_D is unchanged.
+    """
     if current_n is None:
         return kin
-    vel = tuple(v + c for v, c in zip(kin.vel_n, current_n, strict=True))
-    return BodyKinematics(kin.c, kin.rate_nb_b, vel, kin.dvel_n)
+    if not isinstance(current_n, CurrentSample):
+        vel = tuple(v + c for v, c in zip(kin.vel_n, current_n, strict=True))
+        return BodyKinematics(kin.c, kin.rate_nb_b, vel, kin.dvel_n)
+    vn, ve, vd = kin.vel_n
+    an, ae, ad = kin.dvel_n
+    return BodyKinematics(kin.c, kin.rate_nb_b, (vn + current_n.north, ve + current_n.east, vd),
+                          (an + current_n.dnorth, ae + current_n.deast, ad))

@@ -6,8 +6,8 @@ n-point Gauss-Lobatto quadrature of the smooth functions of time (n from
 ``quadrature_nodes``: 3, i.e. Simpson's rule, at 100 Hz for the paper's vehicle; more at
 low rates). Lobatto rules include the interval ends, so the truth samples are quadrature
 nodes shared by neighbouring intervals. Position comes from the same quadrature of V^n
-(Eq. 48-49), V^n being the velocity over ground (through the water plus a steady current
-when the mission gives one; a constant adds exactly c t to the integral):
+(Eq. 48-49), V^n being the velocity over ground (through the water plus the mission's
+current, ``nav.current``; a constant one adds exactly c t to the integral):
 
     depth_k = depth_{k-1} + int v_D dt
     lat_k   = lat_{k-1} + int v_N dt / (R_M + h)
@@ -25,6 +25,16 @@ samples themselves, h/24 (-f[k-1] + 13 f[k] + 13 f[k+1] - f[k+2]) over (t_k, t_k
 one-sided forms h/24 (9, 19, -5, 1) and h/24 (1, -5, 19, 9) next to the motion's breakpoints
 (segment and primitive boundaries, where derivatives jump), so that no stencil straddles one.
 It needs one evaluation per interval instead of two or more.
+
+A current that varies with depth or in time (``nav.current.CurrentField``) is evaluated at
+the vehicle's depth, and its rate along the path dc/dt = dP/dd d' + dc/dt|_d joins dV^n/dt
+(``kinematics.over_ground``). The depth does not depend on the (horizontal) current, so each
+block integrates v_D first: the samples' depths are then known exactly, and between samples
+(the Lobatto interior nodes) the depth is the cubic Hermite interpolant of the samples'
+depths and depth rates, d_H, with its own derivative d_H' as the depth rate; so the current
+along the path is the C1 function c(d_H(t), t) whose increments the specific force
+integrates, ending at the samples' values. The current's bandwidth joins the motion's in
+the choice of the rule and of the node count.
 """
 
 from __future__ import annotations
@@ -38,6 +48,7 @@ from typing import NamedTuple, cast
 import numpy as np
 
 from uuvgen.nav import earth
+from uuvgen.nav.current import CurrentField, CurrentSample
 from uuvgen.nav.imu import earth_terms, ideal_imu
 from uuvgen.nav.kinematics import BodyKinematics, body_kinematics, over_ground
 from uuvgen.nav.motion import Motion, MotionSample
@@ -54,7 +65,10 @@ ON_GRID = 1e-6   # a breakpoint within this many intervals of a sample is on tha
 Progress = Callable[[int, int], None]
 """``progress(done, total)``: intervals synthesized so far, of all."""
 Sink = Callable[[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray], None]
-"""``sink(first_row, att, vel_n, rate_b, speed)``: receives the truth rows block by block."""
+"""``sink(first_row, att, vel_n, rate_b, vel_b)``: receives the truth rows block by block
+(``vel_b`` = [u, v, w] through the water, from the motion sample)."""
+Current = tuple[float, float, float] | CurrentField | None
+"""A uniform steady current (NED, m/s), a varying one, or none."""
 
 
 class Rule(NamedTuple):
@@ -102,7 +116,7 @@ class Synthesis:
     att: np.ndarray | None      # None when streamed to a sink
     vel_n: np.ndarray | None
     rate_b: np.ndarray | None
-    speed: np.ndarray | None
+    vel_b: np.ndarray | None    # [u, v, w] through the water, m/s
     dtheta: np.ndarray
     dv: np.ndarray
     nodes: int   # Lobatto nodes per interval, or 0 for the four-point rule on the samples
@@ -114,7 +128,7 @@ def _allocate(t: np.ndarray, m_intervals: int, nodes: int, sink: Sink | None) ->
     n = m_intervals + 1
     big = (lambda *shape: None) if sink is not None else (lambda *shape: np.empty(shape))
     return Synthesis(t, np.empty(n), np.empty(n), np.empty(n), big(n, 3), big(n, 3), big(n, 3),
-                     big(n), np.empty((m_intervals, 3)), np.empty((m_intervals, 3)), nodes)
+                     big(n, 3), np.empty((m_intervals, 3)), np.empty((m_intervals, 3)), nodes)
 
 
 def grid_breakpoints(motion: Motion, dt: float, m_intervals: int) -> np.ndarray | None:
@@ -135,21 +149,27 @@ def grid_breakpoints(motion: Motion, dt: float, m_intervals: int) -> np.ndarray 
 def synthesize(motion: Motion, lat0: float, lon0: float, depth0: float, rate_hz: float, duration_s: float,
                gravity_model: str = "constant", gravity_constant: float = earth.G_PAPER,
                nodes: int | None = None, progress: Progress | None = None,
-               sink: Sink | None = None,
-               current_n: tuple[float, float, float] | None = None) -> Synthesis:
+               sink: Sink | None = None, current_n: Current = None,
+               max_depth_rate_mps: float = 0.0) -> Synthesis:
     """Evaluate ``motion`` on the grid and integrate exact IMU increments over each interval.
-    ``current_n``: a uniform steady current (NED, m/s) added to the velocity over ground
-    (``kinematics.over_ground``); None for none."""
+    ``current_n``: the current added to the velocity over ground (``kinematics.over_ground``):
+    a uniform steady NED vector (m/s), a ``nav.current.CurrentField``, or None for none.
+    ``max_depth_rate_mps`` bounds the vehicle's depth rate (for a depth profile's bandwidth)."""
     dt = 1.0 / rate_hz
     m_intervals = int(np.floor(duration_s * rate_hz + 1e-9))
     if m_intervals < 1:
         raise ValueError("mission shorter than one sample interval")
+    if isinstance(current_n, CurrentField) and current_n.steady is not None:
+        current_n = current_n.steady
+    bandwidth = motion.bandwidth_rad_s
+    if isinstance(current_n, CurrentField):
+        bandwidth = max(bandwidth, current_n.bandwidth_rad_s(max_depth_rate_mps))
     if nodes is None:
         breaks = grid_breakpoints(motion, dt, m_intervals)
-        if breaks is not None and GRID_RULE_C * (dt * motion.bandwidth_rad_s) ** 4 < TOLERANCE:
+        if breaks is not None and GRID_RULE_C * (dt * bandwidth) ** 4 < TOLERANCE:
             return _synthesize_on_grid(motion, lat0, lon0, depth0, dt, m_intervals, breaks,
                                        gravity_model, gravity_constant, progress, sink, current_n)
-        nodes = quadrature_nodes(dt, motion.bandwidth_rad_s)
+        nodes = quadrature_nodes(dt, bandwidth)
     t = np.arange(m_intervals + 1) * dt
     bp = np.asarray(motion.breakpoints, dtype=float) / dt
     on_grid = np.abs(bp - np.rint(bp)) < ON_GRID
@@ -171,7 +191,14 @@ def synthesize(motion: Motion, lat0: float, lon0: float, depth0: float, rate_hz:
         for j, fj in enumerate(inner, start=1):
             times[j::step] = grid_t[:-1] + fj * dt
         m = motion.evaluate(times)
-        kin = over_ground(body_kinematics(m), current_n)
+        kin = body_kinematics(m)
+        here: CurrentSample | tuple[float, float, float] | None
+        if isinstance(current_n, CurrentField):
+            here = _current_on_nodes(current_n, kin, times, out.depth[k0], weights, step, nb,
+                                     inner, dt)
+        else:
+            here = current_n
+        kin = over_ground(kin, here)
         g = slice(k0, k1 + 1)
         _emit(out, g, m, kin, slice(None, None, step), sink)
         v_int = [_quadrature(v, weights, step, nb) for v in kin.vel_n]   # int V^n dt
@@ -191,8 +218,9 @@ def synthesize(motion: Motion, lat0: float, lon0: float, depth0: float, rate_hz:
         if not motion.continuous_rates:  # the last node of an interval ending at a breakpoint
             ends = breaks_all[(breaks_all > k0) & (breaks_all <= k1)]
             if len(ends):
-                dw, df = _left_limit_jumps(motion, t, ends, (ends - k0) * step, terms, rate_ib, f_b,
-                                           current_n)
+                local = (ends - k0) * step
+                dw, df = _left_limit_jumps(motion, t, ends, local, terms, rate_ib, f_b,
+                                           _at(here, local))
                 out.dtheta[ends - 1] += weights[-1] * dw
                 out.dv[ends - 1] += weights[-1] * df
         if progress is not None:
@@ -203,8 +231,7 @@ def synthesize(motion: Motion, lat0: float, lon0: float, depth0: float, rate_hz:
 def _synthesize_on_grid(motion: Motion, lat0: float, lon0: float, depth0: float, dt: float,
                         m_intervals: int, breaks: np.ndarray, gravity_model: str,
                         gravity_constant: float, progress: Progress | None,
-                        sink: Sink | None = None,
-                        current_n: tuple[float, float, float] | None = None) -> Synthesis:
+                        sink: Sink | None = None, current_n: Current = None) -> Synthesis:
     """The four-point rule on the samples (module docstring); same outputs as ``synthesize``."""
     n = m_intervals + 1
     t = np.arange(n) * dt
@@ -215,12 +242,20 @@ def _synthesize_on_grid(motion: Motion, lat0: float, lon0: float, depth0: float,
         k1 = min(k0 + BLOCK, m_intervals)
         lo, hi = max(k0 - 3, 0), min(k1 + 3, m_intervals)    # evaluated samples lo..hi
         m = motion.evaluate(t[lo:hi + 1])
-        kin = over_ground(body_kinematics(m), current_n)
+        kin = body_kinematics(m)
+        # Position at samples k0+1..hi from the carry at k0 (the extra ones feed Earth terms).
+        rule = _rule(k0, hi, lo, hi, edges)
+        here: CurrentSample | tuple[float, float, float] | None = None
+        if isinstance(current_n, CurrentField):  # the depths first: they set the current
+            depth_s = np.concatenate([out.depth[lo:k0 + 1],
+                                      out.depth[k0] + np.cumsum(_apply_stencils(kin.vel_n[2], rule, dt))])
+            here = current_n.evaluate(t[lo:hi + 1], depth_s, kin.vel_n[2])
+        else:
+            here = current_n
+        kin = over_ground(kin, here)
         a, b = k0 - lo, k1 - lo + 1                           # local slice of samples k0..k1
         g = slice(k0, k1 + 1)
         _emit(out, g, m, kin, slice(a, b), sink)
-        # Position at samples k0+1..hi from the carry at k0 (the extra ones feed Earth terms).
-        rule = _rule(k0, hi, lo, hi, edges)
         v_int = [_apply_stencils(v, rule, dt) for v in kin.vel_n]
         lat, lon, depth = _positions(out.lat[k0], out.lon[k0], out.depth[k0], *v_int)
         out.lat[k0 + 1:k1 + 1] = lat[:k1 - k0]
@@ -237,7 +272,8 @@ def _synthesize_on_grid(motion: Motion, lat0: float, lon0: float, depth0: float,
             ends = edges[1:][(edges[1:] >= lo) & (edges[1:] <= hi)]  # breakpoints and the end
             if len(ends):
                 local = ends - lo
-                dw, df = _left_limit_jumps(motion, t, ends, local, terms, rate_ib, f_b, current_n)
+                dw, df = _left_limit_jumps(motion, t, ends, local, terms, rate_ib, f_b,
+                                           _at(here, local))
                 _correct_stencils(out.dtheta[k0:k1], rule, dict(zip(local.tolist(), dw, strict=True)), dt)
                 _correct_stencils(out.dv[k0:k1], rule, dict(zip(local.tolist(), df, strict=True)), dt)
         if progress is not None:
@@ -284,11 +320,12 @@ def _apply_stencils(values: np.ndarray, rule: Rule, dt: float) -> np.ndarray:
 
 def _left_limit_jumps(motion: Motion, t: np.ndarray, b: np.ndarray, local: np.ndarray,
                       terms, rate_ib: np.ndarray, f_b: np.ndarray,
-                      current_n: tuple[float, float, float] | None = None
+                      current_n: CurrentSample | tuple[float, float, float] | None = None
                       ) -> tuple[np.ndarray, np.ndarray]:
     """Left minus right limit of omega_ib^b and f^b at breakpoint samples ``b`` (global), held at
     ``local`` in the block's evaluated arrays (only for motions whose rates jump, like the
-    PSINS baseline)."""
+    PSINS baseline). ``current_n`` there: its rate dP/dd v_D + dc/dt|_d is continuous (v_D
+    is), so both limits share it."""
     kin = over_ground(body_kinematics(motion.evaluate(t[b], side="left")), current_n)
     w_left, f_left = ideal_imu(kin, tuple(q[local] for q in terms))
     return w_left - rate_ib[local], f_left - f_b[local]
@@ -328,24 +365,54 @@ def _positions(lat0: float, lon0: float, depth0: float, dn, de, dd):
     return lat, lon, depth
 
 
+def _at(current: CurrentSample | tuple[float, float, float] | None, idx):
+    """A varying current's values at local indices ``idx``; a steady one (or none) as is."""
+    return current.take(idx) if isinstance(current, CurrentSample) else current
+
+
+def _current_on_nodes(field: CurrentField, kin: BodyKinematics, times: np.ndarray, depth0: float,
+                      weights: np.ndarray, step: int, nb: int, inner: np.ndarray,
+                      dt: float) -> CurrentSample:
+    """The varying current at a Lobatto block's evaluation points: the samples' depths from
+    the quadrature of v_D (as ``_integrate_position`` makes them), the interior nodes' depth
+    and depth rate from the cubic Hermite interpolant of (depth, v_D) at the interval ends
+    (module doc)."""
+    vd = kin.vel_n[2]
+    d_s = depth0 + np.concatenate([[0.0], np.cumsum(_quadrature(vd, weights, step, nb))])
+    depth = np.empty(nb * step + 1)
+    rate = np.array(vd, dtype=float, copy=True)
+    depth[::step] = d_s
+    d0, d1 = d_s[:-1], d_s[1:]
+    v0, v1 = vd[0:nb * step:step], vd[step::step]
+    for j, s in enumerate(inner, start=1):
+        h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+        g00, g10, g01, g11 = 6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s
+        depth[j::step] = h00 * d0 + h10 * dt * v0 + h01 * d1 + h11 * dt * v1
+        rate[j::step] = (g00 * d0 + g01 * d1) / dt + g10 * v0 + g11 * v1
+    return field.evaluate(times, depth, rate)
+
+
 def _emit(out: Synthesis, g: slice, m: MotionSample, kin: BodyKinematics, sel: slice,
           sink: Sink | None) -> None:
     """Truth samples g (global rows) from the evaluated motion ``m``/``kin`` at ``sel``: into
-    the output arrays, or handed to ``sink(first_row, att, vel_n, rate_b, speed)``."""
+    the output arrays, or handed to ``sink(first_row, att, vel_n, rate_b, vel_b)``. ``vel_b``
+    is [u, v, w] through the water from the motion sample ([u, 0, 0] without sway/heave)."""
     if sink is None:  # in memory: the truth arrays were allocated (``_allocate``)
-        att, vel, rate, speed = (cast(np.ndarray, a)[g] for a in (out.att, out.vel_n, out.rate_b, out.speed))
+        att, vel, rate, vel_b = (cast(np.ndarray, a)[g] for a in (out.att, out.vel_n, out.rate_b, out.vel_b))
     else:
         n = g.stop - g.start
-        att, vel, rate, speed = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3)), np.empty(n)
+        att, vel, rate, vel_b = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
     att[:, 0] = m.roll[sel]
     att[:, 1] = m.pitch[sel]
     att[:, 2] = np.mod(m.heading[sel], 2 * np.pi)
-    speed[:] = m.u[sel]
+    vel_b[:, 0] = m.u[sel]
+    vel_b[:, 1] = 0.0 if m.v is None else m.v[sel]
+    vel_b[:, 2] = 0.0 if m.w is None else m.w[sel]
     for i in range(3):
         vel[:, i] = kin.vel_n[i][sel]
         rate[:, i] = kin.rate_nb_b[i][sel]
     if sink is not None:
-        sink(g.start, att, vel, rate, speed)
+        sink(g.start, att, vel, rate, vel_b)
 
 
 def _quadrature(values: np.ndarray, weights: np.ndarray, step: int, nb: int) -> np.ndarray:
