@@ -61,7 +61,8 @@ def main(rate_hz: float = 100.0) -> None:
             att = max(r[k]["max"] for k in ("roll_rad", "pitch_rad", "heading_rad"))
             depth = traj.nav.depth
             c = traj.nav.current_n
-            speed = "-" if c is None else f"{np.hypot(c[:, 0], c[:, 1]).min():.3f}-{np.hypot(c[:, 0], c[:, 1]).max():.3f}"
+            cs = None if c is None else np.hypot(c[:, 0], c[:, 1])
+            speed = "-" if cs is None else f"{cs.min():.3f}-{cs.max():.3f}"
             print(f"{label:34s} {wall:10.2f} {r['horizontal_m']['max']:10.2e} {r['depth_m']['max']:10.2e} "
                   f"{att:10.2e} {r['velocity_mps']['max']:10.2e} {traj.attrs['quadrature_nodes']:5d} "
                   f"{depth.min():6.1f}-{depth.max():6.1f} {speed:>14s}")

@@ -77,9 +77,10 @@ def channel_signals(trajectory, i0: int, i1: int) -> tuple[dict[str, Signal], li
     phi, theta = bridge_gaps(t, att[:, 0]), bridge_gaps(t, att[:, 1])
     psi = np.unwrap(bridge_gaps(t, att[:, 2]))
     u_raw, used = nav.slice(i0, i1).speed()
-    u = bridge_gaps(t, u_raw)
     if used == "vel_n":
-        notes.append("speed: the trial logs no body speed u; |vel_n| used")
+        u_raw, note = speed_through_water(nav, i0, i1, u_raw)
+        notes.append(note)
+    u = bridge_gaps(t, u_raw)
     rates = None if nav.rate_b is None else np.asarray(nav.rate_b, float)[i0:i1]
     phi_dot: np.ndarray | None
     theta_dot: np.ndarray | None
@@ -100,6 +101,39 @@ def channel_signals(trajectory, i0: int, i1: int) -> tuple[dict[str, Signal], li
         "pitch": Signal(t, theta, theta_dot),
     }
     return sig, notes
+
+
+def speed_through_water(nav, i0: int, i1: int, speed_over_ground: np.ndarray
+                        ) -> tuple[np.ndarray, str]:
+    """The surge through the water of a trial that logs no body speed u, and a note: the
+    speed over ground |vel_n| less the trial's estimated current (``uuvgen.segment.current``,
+    its drift too when significant), u = x . (vel_n - c) with x the body axis (exact for
+    V^b = [u, v, w]: x is orthogonal to the sway and heave axes). Without a significant
+    current (or one the track cannot tell), |vel_n| as it is. A logged current is never read."""
+    from uuvgen.segment.current import estimate_current, heading_axis
+
+    base = "speed: the trial logs no body speed u; |vel_n| used"
+    try:
+        est = estimate_current(nav, i0, i1, drift=True)
+    except InputError:
+        return speed_over_ground, base + " (the track cannot tell a current)"
+    if not est.significant:
+        return speed_over_ground, base + f" (no significant current: {est.speed:.3f} m/s)"
+    t = np.asarray(nav.t, float)[i0:i1]
+    drift = est.drift if est.drift is not None and est.drift.significant else None
+    if drift is None:
+        c = np.broadcast_to([est.north, est.east, 0.0], (len(t), 3))
+        what = f"({est.north:+.4f} +- {est.sigma_north:.4f}, {est.east:+.4f} +- {est.sigma_east:.4f}) m/s"
+    else:
+        dt = t - drift.t_ref_s
+        c = np.column_stack([drift.north + drift.rate_north * dt, drift.east + drift.rate_east * dt,
+                             np.zeros_like(t)])
+        what = (f"({drift.north:+.4f}, {drift.east:+.4f}) m/s at t = {drift.t_ref_s:g} s, drifting "
+                f"({drift.rate_north * 3600:+.4f}, {drift.rate_east * 3600:+.4f}) m/s per hour")
+    att = np.asarray(nav.att, float)[i0:i1]
+    u = np.sum(heading_axis(att) * (np.asarray(nav.vel_n, float)[i0:i1] - c), axis=1)
+    return u, (f"speed: the trial logs no body speed u; vel_n less the estimated current "
+               f"{what} along the body axis used (north, east)")
 
 
 def _check_magnitudes(t: np.ndarray, signals: dict[str, np.ndarray | None]) -> None:

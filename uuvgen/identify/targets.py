@@ -201,8 +201,11 @@ def _samples(trajectory: Trajectory, span: _Span, max_rate_hz: float,
     if current is None:
         speed = np.linalg.norm(vel, axis=1)
     else:
-        north, east = current.n_e
-        speed = np.sum(heading_axis(att) * (vel - [north, east, 0.0]), axis=1)
+        north, east = current.n_e   # at the plan's start; a trend adds g (t - start)
+        gn, ge = (0.0, 0.0) if current.trend is None else (current.trend.north, current.trend.east)
+        c = np.column_stack([north + gn * (t - span.starts[0]), east + ge * (t - span.starts[0]),
+                             np.zeros_like(t)])
+        speed = np.sum(heading_axis(att) * (vel - c), axis=1)
     return _Samples(t=t, psi=psi, rate=rate, theta=att[:, 1],
                     depth=np.asarray(nav.depth, float)[idx], speed=speed)
 

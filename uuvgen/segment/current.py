@@ -17,6 +17,14 @@ rho of each component (an AR(1) effective sample size: the residuals of a 1 Hz t
 strongly correlated). A current is ``significant`` when its speed exceeds both
 ``SIGNIFICANT_SIGMAS`` standard errors and ``MIN_CURRENT_MPS``. A trial's logged current
 columns (``current_n_mps``, ``current_e_mps``) are never read: they are the check.
+
+Optionally (``drift=True``) the current may change linearly in time over the window,
+c(t) = c_ref + g (t - t_ref), t_ref the window's mean time (so c_ref and g are uncorrelated):
+four unknowns, A_k = [P_k[:, :2], (t_k - t_ref) P_k[:, :2]], the same sandwich standard
+errors. The drift is ``significant`` when |g| exceeds ``SIGNIFICANT_SIGMAS`` of its standard
+error and the change it makes over the window, |g| T, exceeds ``MIN_CURRENT_MPS``; only then
+does ``segment --plan`` write it into the plan (``current.trend``). The steady estimate is
+the fit without drift either way.
 """
 
 from __future__ import annotations
@@ -34,6 +42,57 @@ MIN_CURRENT_MPS = 0.01
 
 
 @dataclass(frozen=True)
+class DriftEstimate:
+    """A current changing linearly in time: ``north``/``east`` (m/s) at ``t_ref_s`` and the
+    rates ``rate_north``/``rate_east`` (m/s^2), with standard errors, over a window of
+    ``span_s`` seconds."""
+
+    north: float
+    east: float
+    rate_north: float
+    rate_east: float
+    sigma_north: float
+    sigma_east: float
+    sigma_rate_north: float
+    sigma_rate_east: float
+    t_ref_s: float
+    span_s: float
+
+    @property
+    def rate(self) -> float:
+        """|g|, m/s^2."""
+        return math.hypot(self.rate_north, self.rate_east)
+
+    @property
+    def sigma_rate(self) -> float:
+        """Standard error of |g| (delta method; the larger sigma when it is ~0)."""
+        g = self.rate
+        if g < 1e-18:
+            return max(self.sigma_rate_north, self.sigma_rate_east)
+        return math.hypot(self.rate_north * self.sigma_rate_north,
+                          self.rate_east * self.sigma_rate_east) / g
+
+    @property
+    def significant(self) -> bool:
+        return self.rate > SIGNIFICANT_SIGMAS * self.sigma_rate and \
+            self.rate * self.span_s > MIN_CURRENT_MPS
+
+    def at(self, t_s: float) -> tuple[float, float]:
+        """The current (north, east), m/s, at time ``t_s`` (the trial's time axis)."""
+        dt = t_s - self.t_ref_s
+        return self.north + self.rate_north * dt, self.east + self.rate_east * dt
+
+    def to_json(self) -> dict:
+        h = 3600.0
+        return {"north_mps": self.north, "east_mps": self.east, "t_ref_s": self.t_ref_s,
+                "rate_north_mps_per_h": self.rate_north * h, "rate_east_mps_per_h": self.rate_east * h,
+                "sigma_rate_north_mps_per_h": self.sigma_rate_north * h,
+                "sigma_rate_east_mps_per_h": self.sigma_rate_east * h,
+                "change_over_window_mps": self.rate * self.span_s,
+                "significant": self.significant}
+
+
+@dataclass(frozen=True)
 class CurrentEstimate:
     """A steady current (m/s, north/east) with its standard errors, from ``samples``
     samples (``n_eff`` effective)."""
@@ -44,6 +103,7 @@ class CurrentEstimate:
     sigma_east: float
     samples: int
     n_eff: float
+    drift: DriftEstimate | None = None   # the linear-in-time fit, when asked for
 
     @property
     def speed(self) -> float:
@@ -70,7 +130,8 @@ class CurrentEstimate:
         return {"north_mps": self.north, "east_mps": self.east,
                 "sigma_north_mps": self.sigma_north, "sigma_east_mps": self.sigma_east,
                 "speed_mps": self.speed, "towards_deg": self.towards_deg,
-                "samples": self.samples, "n_eff": self.n_eff, "significant": self.significant}
+                "samples": self.samples, "n_eff": self.n_eff, "significant": self.significant,
+                **({} if self.drift is None else {"drift": self.drift.to_json()})}
 
 
 def _inflation(r: np.ndarray) -> float:
@@ -89,13 +150,16 @@ def heading_axis(att: np.ndarray) -> np.ndarray:
     return np.column_stack([np.cos(th) * np.cos(psi), np.cos(th) * np.sin(psi), -np.sin(th)])
 
 
-def estimate_current(nav: Nav, i0: int = 0, i1: int | None = None) -> CurrentEstimate:
-    """The steady current over samples ``[i0, i1)`` of ``nav`` (module doc)."""
+def estimate_current(nav: Nav, i0: int = 0, i1: int | None = None, *,
+                     drift: bool = False) -> CurrentEstimate:
+    """The steady current over samples ``[i0, i1)`` of ``nav`` (module doc); with ``drift``,
+    also its linear change in time (``CurrentEstimate.drift``)."""
     sl = slice(i0, len(nav.t) if i1 is None else i1)
     v = np.asarray(nav.vel_n, float)[sl]
     x = heading_axis(np.asarray(nav.att, float)[sl])
-    ok = np.isfinite(v).all(axis=1) & np.isfinite(x).all(axis=1)
-    v, x = v[ok], x[ok]
+    t = np.asarray(nav.t, float)[sl]
+    ok = np.isfinite(v).all(axis=1) & np.isfinite(x).all(axis=1) & np.isfinite(t)
+    v, x, t = v[ok], x[ok], t[ok]
     n = len(v)
     if n < 3:
         raise InputError(f"the trial has {n} usable velocity/attitude samples in the window; "
@@ -104,11 +168,35 @@ def estimate_current(nav: Nav, i0: int = 0, i1: int | None = None) -> CurrentEst
     p = np.eye(3)[None] - x[:, :, None] * x[:, None, :]
     a = p[:, :, :2]
     b = np.einsum("kij,kj->ki", p, v)
+    c, cov, infl = _fit(a, b, "estimate a current")
+    n_eff = n / max(infl[:2])
+    trend = None
+    if drift:
+        t_ref = float(t.mean())
+        a4 = np.concatenate([a, a * (t - t_ref)[:, None, None]], axis=2)
+        try:
+            c4, cov4, _ = _fit(a4, b, "estimate a current's drift")
+        except InputError:   # the headings cannot separate a drift: report none
+            return CurrentEstimate(float(c[0]), float(c[1]), float(math.sqrt(cov[0, 0])),
+                                   float(math.sqrt(cov[1, 1])), n, float(n_eff))
+        sd = np.sqrt(np.diag(cov4))
+        trend = DriftEstimate(float(c4[0]), float(c4[1]), float(c4[2]), float(c4[3]),
+                              float(sd[0]), float(sd[1]), float(sd[2]), float(sd[3]),
+                              t_ref, float(t[-1] - t[0]))
+    return CurrentEstimate(float(c[0]), float(c[1]), float(math.sqrt(cov[0, 0])),
+                           float(math.sqrt(cov[1, 1])), n, float(n_eff), trend)
+
+
+def _fit(a: np.ndarray, b: np.ndarray, what: str) -> tuple[np.ndarray, np.ndarray, list[float]]:
+    """Least squares of sum |A_k c - b_k|^2 and its sandwich covariance, the residuals'
+    variance inflated for their lag-1 autocorrelation per component (module doc)."""
     ata = np.einsum("kia,kib->ab", a, a)
     atb = np.einsum("kia,ki->a", a, b)
-    if np.linalg.cond(ata) > 1e12:
-        raise InputError("the trial's heading does not vary enough in the window to "
-                         "estimate a current")
+    # the condition of the normal matrix with its columns scaled to unit norm (the drift
+    # columns carry seconds)
+    scale = 1.0 / np.sqrt(np.maximum(np.diag(ata), 1e-300))
+    if np.linalg.cond(ata * scale[:, None] * scale[None, :]) > 1e12:
+        raise InputError(f"the trial's heading does not vary enough in the window to {what}")
     c = np.linalg.solve(ata, atb)
     res = b - np.einsum("kia,a->ki", a, c)
     # residual covariance per sample (3x3), inflated for autocorrelation, propagated
@@ -117,7 +205,4 @@ def estimate_current(nav: Nav, i0: int = 0, i1: int | None = None) -> CurrentEst
     rs = res * s[None, :]
     meat = np.einsum("kia,ki,kj,kjb->ab", a, rs, rs, a)   # sandwich (heteroscedastic)
     inv = np.linalg.inv(ata)
-    cov = inv @ meat @ inv
-    n_eff = n / max(infl[:2])
-    return CurrentEstimate(float(c[0]), float(c[1]), float(math.sqrt(cov[0, 0])),
-                           float(math.sqrt(cov[1, 1])), n, float(n_eff))
+    return c, inv @ meat @ inv, infl

@@ -90,6 +90,8 @@ class PlanPrecision:
     trim: bool = True
 
 
+#: Decimals of a plan's current trend, m/s per hour (10 um/s per hour).
+TREND_DECIMALS = 5
 #: Decimals of a plan's current, m/s (0.1 mm/s).
 CURRENT_DECIMALS = 4
 
@@ -151,12 +153,33 @@ def plan_document(plan: Plan | Mission) -> dict[str, Any]:
         elif key == "segments":
             doc[key] = [_segment_row(seg, fields) for seg in value]
         elif key == "current":
-            north, east = value.n_e
-            doc[key] = {"north": _fmt(north, CURRENT_DECIMALS, "m/s"),
-                        "east": _fmt(east, CURRENT_DECIMALS, "m/s")}
+            doc[key] = _current_fields(value)
         else:
             doc[key] = value
     return doc
+
+
+def _current_fields(cur: Any) -> dict[str, Any]:
+    """A mission's ``current`` as plan YAML: north/east (or a depth profile of them), and
+    its trend (m/s per hour) and variation when it has them."""
+    def vector(v: Any) -> dict[str, str]:
+        north, east = v.n_e
+        return {"north": _fmt(north, CURRENT_DECIMALS, "m/s"), "east": _fmt(east, CURRENT_DECIMALS, "m/s")}
+
+    if cur.profile is not None:
+        out: dict[str, Any] = {"profile": [{"depth": _fmt(r.depth, 3, "m"), **vector(r)}
+                                           for r in cur.profile]}
+    else:
+        out = vector(cur)
+    if cur.trend is not None:
+        out["trend"] = {k: _fmt(getattr(cur.trend, k) * 3600.0, TREND_DECIMALS, "m/s/h")
+                        for k in ("north", "east")}
+    if cur.variation is not None:
+        v = cur.variation
+        out["variation"] = {"sigma": _fmt(v.sigma, CURRENT_DECIMALS, "m/s"),
+                            "correlation_time": _fmt(v.correlation_time, 3, "s"),
+                            **({} if v.seed is None else {"seed": v.seed})}
+    return out
 
 
 def _segment_row(seg: Any, fields: dict[str, tuple[int, str, float, bool]]) -> dict[str, Any]:
@@ -225,8 +248,7 @@ def infer_plan(segments: SegmentSet, trajectory: Trajectory, *, name: str | None
             "steady_pitch" if pitch_targets == "steady" else "mean_pitch")
     est = _estimate(nav, cuts[0], i_end + 1) if current else None
     if est is not None and est.significant:
-        doc_current = {"north": _fmt(est.north, CURRENT_DECIMALS, "m/s"),
-                       "east": _fmt(est.east, CURRENT_DECIMALS, "m/s")}
+        doc_current = _current_doc(est, float(t[segments.speed[0].start_index]))
     along = None
     if est is not None and est.significant and segments.speed_source_used == "vel_n":
         # speeds measured over ground (|vel_n|) less the current's part along the vehicle's
@@ -257,11 +279,25 @@ def infer_plan(segments: SegmentSet, trajectory: Trajectory, *, name: str | None
 
 
 def _estimate(nav: Nav, i0: int, i1: int) -> CurrentEstimate | None:
-    """The current over samples [i0, i1), or None when the track cannot tell it."""
+    """The current over samples [i0, i1) (and its drift), or None when the track cannot
+    tell it."""
     try:
-        return estimate_current(nav, i0, i1)
+        return estimate_current(nav, i0, i1, drift=True)
     except InputError:
         return None
+
+
+def _current_doc(est: CurrentEstimate, t0: float) -> dict[str, Any]:
+    """The plan's ``current``: the steady estimate; with a significant drift, the drift
+    fit's current at the plan's start ``t0`` and its ``trend`` (m/s per hour)."""
+    d = est.drift
+    if d is None or not d.significant:
+        return {"north": _fmt(est.north, CURRENT_DECIMALS, "m/s"),
+                "east": _fmt(est.east, CURRENT_DECIMALS, "m/s")}
+    north, east = d.at(t0)
+    return {"north": _fmt(north, CURRENT_DECIMALS, "m/s"), "east": _fmt(east, CURRENT_DECIMALS, "m/s"),
+            "trend": {"north": _fmt(d.rate_north * 3600.0, TREND_DECIMALS, "m/s/h"),
+                      "east": _fmt(d.rate_east * 3600.0, TREND_DECIMALS, "m/s/h")}}
 
 
 def check_targets(name: str, value: str) -> None:

@@ -1,0 +1,137 @@
+"""Estimating a current that drifts in time (``uuvgen.segment.current``), writing it into the
+plan, and ``identify``'s speed through the water when a trial logs no surge u."""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+import pytest
+import yaml
+from helpers import MISSIONS
+
+from uuvgen.generate import generate, load_inputs
+from uuvgen.segment.current import estimate_current
+
+C_N, C_E = 0.25 * math.cos(math.radians(120)), 0.25 * math.sin(math.radians(120))
+G_N, G_E = 0.12 / 3600.0, -0.06 / 3600.0     # m/s^2 (0.12 and -0.06 m/s per hour)
+
+
+def _table3(tmp_path, current, rate_hz=1.0):
+    doc = yaml.safe_load((MISSIONS / "table3.yaml").read_text())
+    doc["current"] = current
+    doc["vehicle"] = str((MISSIONS / doc["vehicle"]).resolve())
+    doc.pop("imu")
+    p = tmp_path / "t3.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    return generate(load_inputs(p, imu="none", rate_hz=rate_hz))
+
+
+def _noisy(clean, seed=7):
+    """2 cm/s on the logged velocity, 0.02 deg on the attitude; the logged current dropped."""
+    rng = np.random.default_rng(seed)
+    noisy = copy.deepcopy(clean)
+    noisy.nav.vel_n = noisy.nav.vel_n + rng.normal(0, 0.02, noisy.nav.vel_n.shape)
+    noisy.nav.att = noisy.nav.att + rng.normal(0, math.radians(0.02), noisy.nav.att.shape)
+    noisy.nav.att[:, 2] %= 2 * math.pi
+    noisy.nav.current_n = None   # the check, never the input
+    return noisy
+
+
+@pytest.fixture(scope="module")
+def drifting(tmp_path_factory):
+    """Table 3 at 1 Hz in 0.25 m/s towards 120 deg drifting by (0.12, -0.06) m/s per hour."""
+    clean = _table3(tmp_path_factory.mktemp("drift"),
+                    {"north": f"{C_N} m/s", "east": f"{C_E} m/s",
+                     "trend": {"north": "0.12 m/s/h", "east": "-0.06 m/s/h"}})
+    return clean, _noisy(clean)
+
+
+@pytest.fixture(scope="module")
+def steady(tmp_path_factory):
+    clean = _table3(tmp_path_factory.mktemp("steady"), {"speed": "0.25 m/s", "towards": "120 deg"})
+    return clean, _noisy(clean)
+
+
+def test_a_drift_is_recovered_exactly_without_noise(drifting):
+    clean, _ = drifting
+    d = estimate_current(clean.nav, drift=True).drift
+    assert d is not None and d.significant
+    t0 = clean.nav.t[0]
+    north, east = d.at(t0)
+    assert abs(north - C_N) < 1e-9 and abs(east - C_E) < 1e-9
+    assert abs(d.rate_north - G_N) < 1e-12 and abs(d.rate_east - G_E) < 1e-12
+
+
+def test_a_drift_is_recovered_from_a_noisy_trial_with_its_uncertainty(drifting):
+    _, trial = drifting
+    est = estimate_current(trial.nav, drift=True)
+    d = est.drift
+    assert d is not None and d.significant
+    for t in (trial.nav.t[0], d.t_ref_s, trial.nav.t[-1]):   # the current within 1 cm/s throughout
+        north, east = d.at(t)
+        dt = t - trial.nav.t[0]
+        assert math.hypot(north - (C_N + G_N * dt), east - (C_E + G_E * dt)) < 0.01
+    # the drift rate within 3 sigma, sigma small against the rate (0.13 m/s per hour)
+    assert abs(d.rate_north - G_N) < 3 * d.sigma_rate_north and abs(d.rate_east - G_E) < 3 * d.sigma_rate_east
+    assert d.sigma_rate < 0.2 * d.rate
+    # the steady fit is the mean current (what it was before), drift or not
+    mid = d.t_ref_s - trial.nav.t[0]
+    assert math.hypot(est.north - (C_N + G_N * mid), est.east - (C_E + G_E * mid)) < 0.01
+    js = est.to_json()["drift"]
+    assert js["significant"] and abs(js["rate_north_mps_per_h"] - 0.12) < 3 * js["sigma_rate_north_mps_per_h"]
+
+
+def test_a_steady_current_has_no_significant_drift(steady):
+    _, trial = steady
+    d = estimate_current(trial.nav, drift=True).drift
+    assert d is not None and not d.significant
+    assert d.rate * d.span_s < 0.01
+
+
+def test_the_plan_carries_a_significant_drift_and_only_then(drifting, steady, tmp_path):
+    from uuvgen.segment import TrialSegmenter, infer_plan, plan_document
+
+    for (_, trial), has_trend in ((drifting, True), (steady, False)):
+        seg = TrialSegmenter().fit(trial)
+        plan = infer_plan(seg.segments_, trial)
+        doc = plan_document(plan)
+        assert ("trend" in doc["current"]) is has_trend
+        cur = plan.mission.current
+        if not has_trend:
+            assert cur.trend is None
+            continue
+        assert abs(cur.trend.north - G_N) < 3 * plan.current.drift.sigma_rate_north
+        assert abs(cur.trend.east - G_E) < 3 * plan.current.drift.sigma_rate_east
+        t0 = plan.mission.start.time - trial.nav.t[0]
+        north, east = cur.n_e     # at the plan's start
+        assert math.hypot(north - (C_N + G_N * t0), east - (C_E + G_E * t0)) < 0.01
+        # the plan generates: its current at the start and the trend round-trip
+        p = tmp_path / "plan.yaml"
+        p.write_text(yaml.safe_dump({**doc, "vehicle": str((MISSIONS / "../vehicles/table2.yaml").resolve())}))
+        run = generate(load_inputs(p, imu="none"))
+        dt = run.nav.t - run.nav.t[0]
+        np.testing.assert_allclose(run.nav.current_n[:, 0], north + cur.trend.north * dt, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("which", ["steady", "drifting"])
+def test_identify_speed_is_through_the_water_when_u_is_not_logged(which, steady, drifting):
+    """A trial without vel_b: identify's speed signal is x . (vel_n - c_estimated), the surge
+    through the water within 1 cm/s (|vel_n| is off by up to the current, 0.25 m/s)."""
+    from uuvgen.identify.signals import channel_signals
+
+    clean, noisy = steady if which == "steady" else drifting
+    u_true = clean.nav.vel_b[:, 0]
+    trial = copy.deepcopy(noisy)
+    trial.nav.vel_b = None
+    sig, notes = channel_signals(trial, 0, len(trial.nav.t))
+    u = sig["speed"].y
+    moving = u_true > 1.0
+    err = np.abs(u - u_true)[moving]
+    assert np.sqrt(np.mean(err**2)) < 0.03   # the 2 cm/s velocity noise, not the current
+    assert abs(np.mean((u - u_true)[moving])) < 0.005
+    over_ground = np.linalg.norm(trial.nav.vel_n, axis=1)
+    assert np.abs(over_ground - u_true)[moving].max() > 0.2
+    assert any("estimated current" in n for n in notes), notes
+    assert ("drifting" in " ".join(notes)) is (which == "drifting")
