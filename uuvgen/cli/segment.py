@@ -316,6 +316,13 @@ def _print_summary(result: Any, output: Path | None, plan: Path | None, plot: Pa
                       f"north {c.north:+.4f} +- {c.sigma_north:.4f}, east {c.east:+.4f} +- "
                       f"{c.sigma_east:.4f} m/s ({c.speed:.3f} m/s towards {c.towards_deg:.1f} deg; "
                       + ("in the plan)" if c.significant else "not significant: not in the plan)"))
+            d = c.drift
+            if d is not None:
+                t.add_row("[bold]current drift[/bold]",
+                          f"north {d.rate_north * 3600:+.4f} +- {d.sigma_rate_north * 3600:.4f}, east "
+                          f"{d.rate_east * 3600:+.4f} +- {d.sigma_rate_east * 3600:.4f} m/s per hour ("
+                          + ("in the plan as its trend)" if c.significant and d.significant
+                             else "not significant: not in the plan)"))
     if plot is not None:
         t.add_row("[bold]plot[/bold]", str(plot))
     console().print(t)
