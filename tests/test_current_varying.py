@@ -9,13 +9,12 @@ import sys
 
 import numpy as np
 import pytest
-from scipy.interpolate import CubicSpline
 
 from uuvgen.check import differences, strapdown
 from uuvgen.generate import current_field, generate, generate_to_file, load_inputs
 from uuvgen.io.artefact import read_trajectory, write_trajectory
 from uuvgen.nav import earth
-from uuvgen.nav.current import DepthProfile, GaussMarkov, smootherstep
+from uuvgen.nav.current import DepthProfile, GaussMarkov, blend
 
 START = {"lat": "30.6333 deg", "lon": "120.2 deg", "depth": "10 m", "heading": "89.25 deg"}
 PROFILE = [{"depth": "0 m", "speed": "0.4 m/s", "towards": "120 deg"},
@@ -46,7 +45,7 @@ def _metres(nav):
 
 # --- the model -----------------------------------------------------------------------------
 
-def test_profile_is_c2_hits_its_rows_and_holds_beyond_them():
+def test_profile_is_smooth_hits_its_rows_and_holds_beyond_them():
     p = DepthProfile(np.array([0.0, 15.0, 40.0]), np.array([0.3, 0.05, -0.1]), np.array([0.2, 0.2, 0.0]))
     n, e, dn, de = p.evaluate(np.array([-5.0, 0.0, 15.0, 40.0, 60.0]))
     np.testing.assert_array_equal(n, [0.3, 0.3, 0.05, -0.1, -0.1])
@@ -60,22 +59,26 @@ def test_profile_is_c2_hits_its_rows_and_holds_beyond_them():
     np.testing.assert_allclose(dn, (np_ - nm) / (2 * h), rtol=0, atol=1e-9)
     np.testing.assert_allclose(de, (ep_ - em) / (2 * h), rtol=0, atol=1e-9)
     assert np.abs(np.diff(dn)).max() < 2e-4   # no jump in the shear
-    # C2: the second difference of the gradient stays bounded at the rows (no kink)
+    # smooth: the second difference of the gradient stays bounded at the rows (no kink)
     dd = np.diff(dn, 2) / (d[1] - d[0]) ** 2
     assert np.abs(dd).max() < 0.1
-    # no overshoot between rows, and the largest shear is 1.875 the layer's mean
+    # no overshoot between rows, and the largest shear is twice the layer's mean
     assert n.min() >= -0.1 - 1e-15 and n.max() <= 0.3 + 1e-15
     assert abs(np.abs(dn).max() - p.max_shear_per_s) < 1e-6
-    s, ds = smootherstep(np.array([0.0, 0.5, 1.0]))
+    s, ds = blend(np.array([0.0, 0.5, 1.0]))
     np.testing.assert_array_equal(s, [0.0, 0.5, 1.0])
-    np.testing.assert_array_equal(ds, [0.0, 1.875, 0.0])
+    np.testing.assert_array_equal(ds, [0.0, 2.0, 0.0])
+    # the derivative is the derivative, including next to the rows (where s is ~0 or ~1)
+    x = np.linspace(0.0005, 0.9995, 2001)
+    h = 1e-7
+    np.testing.assert_allclose(blend(x)[1], (blend(x + h)[0] - blend(x - h)[0]) / (2 * h), rtol=0, atol=1e-6)
 
 
 def test_gauss_markov_is_exact_at_its_knots_and_has_its_statistics():
     gm = GaussMarkov(0.1, 300.0, seed=3, duration_s=300.0 * 4000)
     # the spline passes through the knots, and its derivative is its derivative
-    n, e, dn, de = gm.evaluate(gm.knots_t_s[2:-2])
-    np.testing.assert_allclose(n, gm.knots_mps[2:-2, 0], rtol=0, atol=1e-15)
+    n, e, dn, de = gm.evaluate(gm.knots_t_s[3:-3])
+    np.testing.assert_allclose(n, gm.knots_mps[3:-3, 0], rtol=0, atol=1e-15)
     t = np.linspace(100.0, 5000.0, 999)
     h = 1e-3
     np.testing.assert_allclose(gm.evaluate(t)[2], (gm.evaluate(t + h)[0] - gm.evaluate(t - h)[0]) / (2 * h),
@@ -109,7 +112,7 @@ def test_at_rest_in_a_varying_current_drifts_by_its_integral(make_mission):
     t = nav.t - nav.t[0]
     pn, pe, _, _ = field.profile.evaluate(np.array(10.0))
     gm = field.variation
-    spline = CubicSpline(gm.knots_t_s, gm.knots_mps, bc_type="natural").antiderivative()
+    spline = gm.spline.antiderivative()
     gn, ge = 1e-4, -5e-5
     moved = np.column_stack([pn * t + 0.5 * gn * t**2, pe * t + 0.5 * ge * t**2]) + spline(t) - spline(0.0)
     step = np.diff(moved, axis=0)          # closed-form integral of c over each interval
@@ -329,3 +332,29 @@ def test_bad_varying_current_is_one_line_exit_2(make_mission, current, words):
     assert r.returncode == 2, r.stderr
     line = r.stderr.strip()
     assert "\n" not in line and "current" in line and words in line, line
+
+
+@pytest.mark.parametrize("rate_hz", [10.0, 100.0])
+def test_the_quadrature_has_converged_with_a_varying_current(make_mission, rate_hz):
+    """The default rule (the four-point rule at 100 Hz, the node count the current's bandwidth
+    asks for at 10 Hz) agrees with 8 Gauss-Lobatto nodes: increments to 1e-12 relative (also
+    where the vehicle crosses a profile row), positions to a micrometre. Both integrate the
+    same current c(d_H(t), t)."""
+    from uuvgen.generate import build_motion
+    from uuvgen.nav.synthesis import synthesize
+
+    cur = {"profile": PROFILE, "trend": TREND, "variation": {**VARIATION, "correlation_time": "60 s"}}
+    inputs = load_inputs(make_mission(DIVES, start=START, current=cur), imu="none", rate_hz=rate_hz)
+    m = inputs.mission
+    motion, _ = build_motion(inputs)
+    field = current_field(m)
+    args = (motion, m.start.lat, m.start.lon, m.start.depth, m.rate, m.duration)
+    a = synthesize(*args, current_n=field, max_depth_rate_mps=6.0)
+    b = synthesize(*args, nodes=8, current_n=field, max_depth_rate_mps=6.0)
+    assert np.abs(a.dv - b.dv).max() < 1e-12 * 9.8 / rate_hz
+    # rad; the motion's own floor (the current enters dtheta only through w_en ~ c / R)
+    assert np.abs(a.dtheta - b.dtheta).max() < 5e-12 / rate_hz
+    r = 6.4e6
+    assert np.abs(a.lat - b.lat).max() * r < 1e-6 and np.abs(a.lon - b.lon).max() * r < 1e-6
+    np.testing.assert_array_equal(a.depth[:1], b.depth[:1])
+    assert np.abs(a.depth - b.depth).max() < 1e-9

@@ -8,19 +8,25 @@ V^n = C_b^n V^b + c(d(t), t), with d(t) the vehicle's depth. The current is hori
 
 * ``c0``: a uniform steady vector (the mission's ``speed``/``towards`` or ``north``/``east``);
 * ``P(d)``: a depth profile, a table of rows (d_i, c_i) with d_i strictly increasing. Between
-  two rows each component is blended by the C2 "smootherstep" s(x) = x^3 (10 - 15 x + 6 x^2),
-  x = (d - d_i) / (d_{i+1} - d_i), whose first and second derivatives vanish at both rows; above
-  the first row and below the last the current is that row's. So P is twice continuously
-  differentiable everywhere (no kink for the quadrature to straddle), never overshoots the
-  table, and its shear dP/dd peaks at 1.875 (c_{i+1} - c_i) / (d_{i+1} - d_i) mid-layer;
+  two rows each component is blended, P = (1 - s) c_i + s c_{i+1}, by the smooth transition
+  s(x) = 1 / (1 + exp(1/x - 1/(1 - x))), x = (d - d_i) / (d_{i+1} - d_i), whose derivatives
+  of every order vanish at both rows; above the first row and below the last the current is
+  that row's. So P is infinitely differentiable everywhere (no kink of any order for the
+  quadrature to straddle: a C2 smootherstep x^3 (10 - 15 x + 6 x^2) left 1e-9 relative
+  errors in the increments of the intervals that cross a row, this blend none above
+  rounding), never overshoots the table, and its shear dP/dd peaks at
+  2 (c_{i+1} - c_i) / (d_{i+1} - d_i) mid-layer;
 * ``g t``: a linear trend in time (m/s^2, from the mission start, t = 0), what
   ``segment --plan`` writes for a significant drift;
 * ``x(t)``: a first-order Gauss-Markov process per horizontal component,
   dx = -x / tau dt + sigma sqrt(2 / tau) dW (stationary: x(0) ~ N(0, sigma^2)). It is realised
   exactly on knots t_j = j h, h = tau / ``KNOTS_PER_TAU``,
-  x_{j+1} = a x_j + sigma sqrt(1 - a^2) n_j, a = exp(-h / tau), and a natural cubic spline
-  (C2) interpolates between the knots (the process's content above ~pi / h rad/s is cut; at
-  h = tau / 8 that keeps the part of its variance below the knot rate). The normals come from
+  x_{j+1} = a x_j + sigma sqrt(1 - a^2) n_j, a = exp(-h / tau), and a quintic interpolating
+  spline (C4) passes through the knots (the process's content above ~pi / h rad/s is cut; at
+  h = tau / 8 that keeps the part of its variance below the knot rate). Quintic, not cubic:
+  a cubic's third derivative jumps at every knot, and the four-point rule straddling one
+  erred by 6e-10 relative in the increments; a quintic's fifth does, far below rounding.
+  The normals come from
   the stream ``SeedSequence(seed, spawn_key=(CURRENT_STREAM,))``, disjoint from the IMU's
   streams (``nav.errors``), so a current does not change the IMU noise of the same seed.
 
@@ -63,18 +69,30 @@ class CurrentSample(NamedTuple):
         return CurrentSample(*(np.asarray(a)[idx] for a in self))
 
 
-def smootherstep(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """s(x) = x^3 (10 - 15 x + 6 x^2) and s'(x) on x clipped to [0, 1] (0 and 1 outside)."""
-    x = np.clip(x, 0.0, 1.0)
-    x2 = x * x
-    return x2 * x * (10.0 + x * (-15.0 + 6.0 * x)), 30.0 * x2 * (1.0 + x * (-2.0 + x))
+#: within this of a row the transition is exactly 0 or 1 (s < exp(-998) there: below the
+#: smallest double)
+_EDGE = 1e-3
+
+
+def blend(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """s(x) = 1 / (1 + exp(1/x - 1/(1 - x))) and s'(x) = s (1 - s) (1/x^2 + 1/(1 - x)^2) on x
+    clipped to [0, 1]: 0 and 1 at and beyond the ends, with every derivative 0 there
+    (C-infinity); s(1/2) = 1/2, s'(1/2) = 2."""
+    from scipy.special import expit
+
+    x = np.clip(np.asarray(x, float), 0.0, 1.0)
+    inside = (x > _EDGE) & (x < 1.0 - _EDGE)
+    xi = np.where(inside, x, 0.5)
+    s = expit(-(1.0 / xi - 1.0 / (1.0 - xi)))
+    ds = s * (1.0 - s) * (1.0 / xi**2 + 1.0 / (1.0 - xi) ** 2)
+    return np.where(inside, s, (x >= 0.5).astype(float)), np.where(inside, ds, 0.0)
 
 
 @dataclass(frozen=True)
 class DepthProfile:
     """A current that varies with depth: rows ``depth_m`` (strictly increasing, m, positive
-    down) with components ``north_mps``, ``east_mps``; smootherstep-blended in between,
-    the end rows' values beyond (module doc)."""
+    down) with components ``north_mps``, ``east_mps``; blended by ``blend`` in between, the
+    end rows' values beyond (module doc)."""
 
     depth_m: np.ndarray
     north_mps: np.ndarray
@@ -97,7 +115,7 @@ class DepthProfile:
         q = np.asarray(depth_m, float)
         i = np.clip(np.searchsorted(d, q, side="right") - 1, 0, len(d) - 2)
         h = d[i + 1] - d[i]
-        s, ds = smootherstep((q - d[i]) / h)
+        s, ds = blend((q - d[i]) / h)
         out = []
         for comp in (np.asarray(self.north_mps, float), np.asarray(self.east_mps, float)):
             # (1 - s) c_i + s c_i+1: exactly the rows' values at the rows and beyond
@@ -106,10 +124,10 @@ class DepthProfile:
 
     @property
     def max_shear_per_s(self) -> float:
-        """The largest |dP/dd| of either component, 1/s (1.875 times a layer's mean shear)."""
+        """The largest |dP/dd| of either component, 1/s (twice a layer's mean shear)."""
         d = np.asarray(self.depth_m, float)
         jumps = np.maximum(np.abs(np.diff(self.north_mps)), np.abs(np.diff(self.east_mps)))
-        return float(1.875 * np.max(jumps / np.diff(d)))
+        return float(2.0 * np.max(jumps / np.diff(d)))
 
     @property
     def min_layer_m(self) -> float:
@@ -119,11 +137,11 @@ class DepthProfile:
 class GaussMarkov:
     """A first-order Gauss-Markov current (north and east independent, each of standard
     deviation ``sigma_mps`` and correlation time ``correlation_time_s``) realised exactly
-    on knots covering [0, ``duration_s``] and interpolated by a natural cubic spline
+    on knots covering [0, ``duration_s``] and interpolated by a quintic spline ``spline``
     (module doc). Same arguments, same realisation."""
 
     def __init__(self, sigma_mps: float, correlation_time_s: float, seed: int, duration_s: float):
-        from scipy.interpolate import CubicSpline
+        from scipy.interpolate import make_interp_spline
 
         if not (math.isfinite(sigma_mps) and sigma_mps >= 0):
             raise ValueError(f"sigma must be a finite speed >= 0 m/s (got {sigma_mps:g})")
@@ -136,13 +154,13 @@ class GaussMarkov:
         self.correlation_time_s = float(correlation_time_s)
         self.seed = int(seed)
         self.spacing_s = self.correlation_time_s / KNOTS_PER_TAU
-        # two knots beyond each end, so the natural ends' zero curvature is outside the run
-        n = int(math.ceil(duration_s / self.spacing_s)) + 5
+        # three knots beyond each end, so the spline's end conditions act outside the run
+        n = int(math.ceil(duration_s / self.spacing_s)) + 7
         if n > MAX_KNOTS:
             raise ValueError(f"a {duration_s:g} s run with a {correlation_time_s:g} s correlation "
                              f"time needs {n:g} knots (at most {MAX_KNOTS:g}); lengthen the "
                              "correlation time")
-        self.knots_t_s = (np.arange(n) - 2) * self.spacing_s
+        self.knots_t_s = (np.arange(n) - 3) * self.spacing_s
         rng = np.random.Generator(np.random.PCG64(
             np.random.SeedSequence(self.seed, spawn_key=(CURRENT_STREAM,))))
         z = rng.standard_normal((n, 2))
@@ -153,8 +171,8 @@ class GaussMarkov:
         for j in range(1, n):   # the exact discretisation, knot to knot
             x[j] = a * x[j - 1] + b * z[j]
         self.knots_mps = x
-        self._spline = CubicSpline(self.knots_t_s, x, bc_type="natural")
-        self._rate = self._spline.derivative()
+        self.spline = make_interp_spline(self.knots_t_s, x, k=5)
+        self._rate = self.spline.derivative()
 
     @property
     def bandwidth_rad_s(self) -> float:
@@ -164,7 +182,7 @@ class GaussMarkov:
     def evaluate(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(north, east) in m/s and their time derivatives (m/s^2) at times ``t_s``."""
         t = np.asarray(t_s, float)
-        x, dx = self._spline(t), self._rate(t)
+        x, dx = self.spline(t), self._rate(t)
         return x[..., 0], x[..., 1], dx[..., 0], dx[..., 1]
 
 
