@@ -135,3 +135,6 @@ def test_identify_speed_is_through_the_water_when_u_is_not_logged(which, steady,
     assert np.abs(over_ground - u_true)[moving].max() > 0.2
     assert any("estimated current" in n for n in notes), notes
     assert ("drifting" in " ".join(notes)) is (which == "drifting")
+    # a logged current is the check, never the input: a wrong one changes nothing
+    trial.nav.current_n = np.full((len(trial.nav.t), 3), 5.0)
+    np.testing.assert_array_equal(channel_signals(trial, 0, len(trial.nav.t))[0]["speed"].y, u)
