@@ -148,7 +148,7 @@ def build_motion(inputs: Inputs, model: str = "laav", transition_s: float | None
         ts = DEFAULT_TRANSITION_S if transition_s is None else transition_s
         if not ts > 0:
             raise ParameterError("transition_s", f"must be > 0 s (got {ts:g})")
-        return PsinsMotion(table, inputs.mission.start, ts), table
+        return PsinsMotion(table, inputs.mission.start, ts, step_s=1.0 / inputs.mission.rate), table
     raise ParameterError("model", f"unknown model {model!r}; expected one of {', '.join(MODELS)}")
 
 
