@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: install run test test-slow bench lint figures docs clean
+.PHONY: install run test test-slow bench lint figures docs clean psins
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -38,3 +38,16 @@ lint: $(STAMP)
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache table3.h5 site
+
+# The PSINS toolbox (BSD-2, github.com/WangShanpeng/PSINS) for the tests that run it under GNU
+# Octave (tests/test_psins_octave.py): its base/ folders and a psinsenvi.m in $(PSINS_ROOT).
+# PSINS_GIT: a clone or fetched snapshot (bare or not) to take it from; default: a fresh clone.
+PSINS_ROOT ?= .psins
+PSINS_GIT  ?=
+psins:
+	@set -e; src="$(PSINS_GIT)"; \
+	if [ -z "$$src" ]; then rm -rf .psins-src; git clone -q --depth 1 https://github.com/WangShanpeng/PSINS .psins-src; src=.psins-src; fi; \
+	mkdir -p "$(PSINS_ROOT)"; git -C "$$src" archive HEAD base | tar -x -C "$(PSINS_ROOT)"; \
+	root=$$(cd "$(PSINS_ROOT)" && pwd); \
+	printf "function [rpath, dpath, mytestflag] = psinsenvi()\n\trpath = '%s';\n\tdpath = '%s/data/';\n\tmytestflag = 0;\n" "$$root" "$$root" > "$$root/psinsenvi.m"; \
+	echo "PSINS $$(git -C "$$src" log -1 --format='%h %s') in $$root (the tests find it there, or at PSINS_ROOT)"

@@ -21,6 +21,9 @@ Examples:
 
   uuvgen generate missions/table3.yaml --model psins -o psins.h5
 
+  uuvgen generate missions/table3.yaml --model psins --rate 10Hz --psins-script table3.m
+                                                        # + the PSINS script of the same run
+
 Guide: docs/guide/generate.md (the manual's "generate" page; make docs builds it).
 """
 
@@ -40,6 +43,9 @@ def register(app: typer.Typer) -> None:
         transition: str | None = typer.Option(
             None, "--transition", help="psins model: roll/pitch ramp time, e.g. '10 s' "
                                        "(bare: seconds; default 10 s)."),
+        psins_script: Path | None = typer.Option(
+            None, "--psins-script", help="psins model: also write the PSINS toolbox script "
+                                         "(trjsegment + trjsimu) that renders the run, NAME.m."),
         force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
         as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON on stdout."),
         quiet: bool = typer.Option(False, "-q", "--quiet", help="Print nothing on success."),
@@ -48,11 +54,23 @@ def register(app: typer.Typer) -> None:
         from uuvgen.io.artefact import check_output_path
 
         out = output if output is not None else Path(mission.stem + ".h5")
+        if psins_script is not None:
+            _check_psins_script(psins_script, model, out, force)
         check_output_path(out, force)
         with parameters(FLAGS):
             inputs = load_inputs(mission, vehicle=vehicle, imu=imu,
                                  rate_hz=cli_quantity(rate, "Hz", "--rate"), seed=seed)
-            info = _run(inputs, out, model, cli_quantity(transition, "s", "--transition"), force)
+            ramp = cli_quantity(transition, "s", "--transition")
+            if psins_script is None:
+                info = _run(inputs, out, model, ramp, force)
+            else:
+                from uuvgen.io.publish import publishing
+                from uuvgen.model.psins_script import write_psins_script
+
+                with publishing(force=force):  # both outputs or none
+                    info = _run(inputs, out, model, ramp, force)
+                    write_psins_script(inputs, psins_script, ramp, force=force)
+                info["psins_script"] = str(psins_script)
         if as_json:
             print_json(info)
         elif not quiet:
@@ -60,7 +78,24 @@ def register(app: typer.Typer) -> None:
 
 
 #: load_inputs / generate parameter -> the flag that sets it (library errors name parameters)
-FLAGS = {"rate_hz": "--rate", "seed": "--seed", "model": "--model", "transition_s": "--transition"}
+FLAGS = {"rate_hz": "--rate", "seed": "--seed", "model": "--model", "transition_s": "--transition",
+         "path": "--psins-script"}
+
+
+def _check_psins_script(path: Path, model: str, out: Path, force: bool) -> None:
+    """--psins-script: only with --model psins, a runnable script name, not the HDF5 output."""
+    from uuvgen.errors import UsageError
+    from uuvgen.io.publish import check_target
+    from uuvgen.model.psins_script import check_script_path
+
+    if model != "psins":
+        raise UsageError(f"--psins-script: writes the script of the PSINS baseline; expected "
+                         f"--model psins (got --model {model})")
+    with parameters(FLAGS):
+        check_script_path(path)
+    if path.resolve() == out.resolve():
+        raise UsageError(f"--psins-script: {path} is also the output (-o); expected another file")
+    check_target(path, force)
 
 
 def _run(inputs, out, model, transition, force) -> dict:
@@ -94,6 +129,8 @@ def _print_summary(info: dict) -> None:
         ("IMU errors", f"{info['imu']} (seed {info['seed']})"),
         ("output", info["output"]),
     ]
+    if "psins_script" in info:
+        rows.append(("PSINS script", info["psins_script"]))
     for k, v in rows:
         t.add_row(f"[bold]{k}[/bold]", v)
     console().print(t)

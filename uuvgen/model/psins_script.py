@@ -155,3 +155,39 @@ def write_psins_script(inputs, path: str | Path, transition_s: float | None = No
     with published_file(p, force=force) as tmp:
         tmp.write_text(text, encoding="ascii")
     return p
+
+
+def avp_differences(avp, nav, t0: float = 0.0) -> dict:
+    """Sample-by-sample differences between a PSINS ``avp`` (``trjsimu``'s: row k at time
+    ``t0 + avp(k, 10)``) and a uuvgen navigation history ``nav`` on the same time grid:
+    ``t`` (s), ``attitude`` (rad, the rotation angle between the two attitudes), ``velocity``
+    (m/s, norm of the difference), ``horizontal`` and ``height`` (m), one value per PSINS row
+    that ``nav`` has a sample for."""
+    import numpy as np
+
+    from uuvgen.io.export import frames
+    from uuvgen.nav.earth import radii
+
+    avp = np.atleast_2d(np.asarray(avp, float))
+    if avp.shape[1] != 10:
+        raise ParameterError("avp", f"expected PSINS's N x 10 avp (got shape {avp.shape})")
+    t = t0 + avp[:, 9]
+    dt = float(nav.t[1] - nav.t[0])
+    k = np.rint((t - nav.t[0]) / dt).astype(np.int64)
+    ok = (k >= 0) & (k < len(nav.t))
+    ok[ok] &= np.abs(nav.t[k[ok]] - t[ok]) < 1e-6 * dt
+    a, k = avp[ok], k[ok]
+    c_psins = frames.psins_dcm(a[:, 0:3])
+    c_ours = frames.T_NED_ENU @ frames.dcm_nb(nav.att[k]) @ frames.T_FRD_RFU
+    rel = np.einsum("nji,njk->nik", c_psins, c_ours)
+    cos = np.clip(0.5 * (np.trace(rel, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
+    skew = np.stack([rel[:, 2, 1] - rel[:, 1, 2], rel[:, 0, 2] - rel[:, 2, 0],
+                     rel[:, 1, 0] - rel[:, 0, 1]], axis=1)
+    angle = np.arctan2(0.5 * np.linalg.norm(skew, axis=1), cos)
+    vel = frames.apply(frames.T_NED_ENU, nav.vel_n[k])
+    rm, rn = radii(nav.lat[k])
+    h = -np.asarray(nav.depth, float)[k]
+    north = (nav.lat[k] - a[:, 6]) * (rm + h)
+    east = ((nav.lon[k] - a[:, 7] + np.pi) % (2 * np.pi) - np.pi) * (rn + h) * np.cos(nav.lat[k])
+    return {"t": t[ok], "attitude": angle, "velocity": np.linalg.norm(vel - a[:, 3:6], axis=1),
+            "horizontal": np.hypot(north, east), "height": np.abs(h - a[:, 8])}
