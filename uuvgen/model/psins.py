@@ -173,7 +173,9 @@ def wat_rows(calls: list[Call], v0: float) -> list[Row]:
     vel = float(v0)
 
     def add(seg: int, lasting: float, w=(0.0, 0.0, 0.0), a=(0.0, 0.0, 0.0)) -> None:
-        rows.append(Row(float(lasting), vel, tuple(map(float, w)), tuple(map(float, a)), seg))
+        w3 = (float(w[0]), float(w[1]), float(w[2]))
+        a3 = (float(a[0]), float(a[1]), float(a[2]))
+        rows.append(Row(float(lasting), vel, w3, a3, seg))
 
     for c in calls:
         k, kind, lasting = c.segment, c.kind, c.lasting

@@ -53,7 +53,7 @@ def _text(s: object, limit: int = 100) -> str:
 def _call(c: Call) -> str:
     args = ["seg", f"'{c.kind}'", _num(c.lasting)]
     if c.kind == "user":
-        args += [_vec(c.w), _vec(c.a)]  # type: ignore[arg-type]
+        args += [_vec(c.w), _vec(c.a)]
     elif c.kind in ("accelerate", "deaccelerate"):
         args += ["[]", _num(c.a)]  # type: ignore[arg-type]
     elif c.w is not None:
