@@ -90,7 +90,7 @@ def psins_script(inputs, transition_s: float | None = None, mat_name: str = "pla
     """The PSINS script (text) that renders ``inputs``' mission as ``--model psins`` does,
     at the mission's rate; ``mat_name``: the output file it names (beside the script)."""
     from uuvgen import __version__
-    from uuvgen.generate import build_motion
+    from uuvgen.generate import build_motion, current_vector
 
     motion, table = build_motion(inputs, "psins", transition_s)
     assert isinstance(motion, PsinsMotion)
@@ -105,6 +105,12 @@ def psins_script(inputs, transition_s: float | None = None, mat_name: str = "pla
         "% Run it with the PSINS toolbox on the MATLAB or Octave path. It saves trjsimu's avp and",
         "% imu (with avp0, wat, ts and t0: row k of avp is at t0 + avp(k,10)) to this file:",
         f"out = fullfile(fileparts(mfilename('fullpath')), '{mat_name}');",
+    ]
+    current = current_vector(mission)
+    if current is not None:
+        lines.append(f"% Note: the plan's current ({current[0]:g} m/s north, {current[1]:g} m/s east) is in "
+                     "uuvgen's run only: trjsimu has none.")
+    lines += [
         "",
         "glvs;                          % PSINS's global constants (glv) first",
         f"glv = glvf({_num(earth.A_M)}, 1/298.257223563, {_num(earth.OMEGA_IE)});"
