@@ -23,9 +23,11 @@ Conventions (PSINS's own, converted from uuvgen's NED/FRD/ZYX through the rotati
   the first, so ``insupdate`` from ``avp0`` steps along ``avp``;
 - position [lat; lon; hgt] with hgt = -depth (WGS84 ellipsoidal height).
 
-To reproduce the truth in PSINS, set its gravity to the one the IMU was made with
-(``meta.gravity_model``; with ``constant`` every ``eth.g`` is ``meta.gravity_constant``) and
-``glv.wie`` to ``meta.earth_rate``.
+To reproduce the truth in PSINS, run ``glvs`` first, then set its Earth and gravity to the
+ones the IMU was made with: ``glv = glvf(6378137, 1/298.257223563, meta.earth_rate)`` and, for
+``meta.gravity_model`` ``constant``, ``glv.gfix = meta.gravity_constant`` before ``insinit``
+(PSINS recomputes ``eth.g`` at every update; ``glv.gfix`` is its constant gravity). The full
+recipe is in docs/guide/export.md.
 """
 
 from __future__ import annotations
