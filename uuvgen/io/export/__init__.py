@@ -118,7 +118,8 @@ def window(traj: Trajectory, t_from: float | None = None, t_to: float | None = N
     part = traj.window(t_from, t_to)
     _check_pose_finite(part)
     if part is not traj:
-        part.attrs["export_window_s"] = [float(part.nav.t[0]), float(part.nav.t[-1])]
+        part.attrs = {**part.attrs, "export_t_origin_s": float(traj.nav.t[0]),
+                      "export_window_s": [float(part.nav.t[0]), float(part.nav.t[-1])]}
     return part
 
 

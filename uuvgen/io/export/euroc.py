@@ -22,8 +22,11 @@ vehicle's forward-left-up frame. Timestamps are integer nanoseconds of the artef
 axis (``round(t * 1e9)``). The IMU rows are the measured rates over (t - dt, t]: gyro
 omega_ib (Earth rate included), accelerometer specific force (+g along z at rest, level).
 Ground truth: position, orientation q_RS (Hamilton, w first, body to world), velocity in R,
-and as biases the IMU spec's constant biases in S (turn-on, Gauss-Markov and random-walk
-biases are not stored in the artefact: zero when the spec has none).
+and as biases b_w, b_a the true bias of the IMU interval ending at the row (constant,
+turn-on, Gauss-Markov and random-walk terms, drawn again from the run's seed by
+``common.true_biases``; zero without an IMU spec). ``imu0/sensor.yaml`` holds the Kalibr
+noise parameters (``sensor_yaml``): the bias instability appears as its equivalent random
+walk density.
 """
 
 from __future__ import annotations
@@ -34,7 +37,14 @@ import numpy as np
 
 from uuvgen.data import ImuData, Nav, Trajectory
 from uuvgen.io.export import frames
-from uuvgen.io.export.common import MARKER, imu_spec, provenance, write_marker
+from uuvgen.io.export.common import (
+    MARKER,
+    imu_spec,
+    provenance,
+    random_walk_density,
+    true_biases,
+    write_marker,
+)
 
 IMU_HEADER = ("#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
               "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]")
@@ -70,6 +80,36 @@ def _matrix_yaml(m: np.ndarray) -> str:
     return f"  cols: 4\n  rows: 4\n  data: [{vals}]\n"
 
 
+def sensor_yaml(spec, rate_hz: float) -> str:
+    """``mav0/imu0/sensor.yaml``: T_BS, the rate and the Kalibr noise parameters of ``spec``
+    (largest axis; zero for an ideal IMU or none): white-noise densities N
+    (``*_noise_density``, rad/s/sqrt(Hz), m/s^2/sqrt(Hz)) and the bias random-walk
+    densities (``*_random_walk``, rad/s^2/sqrt(Hz), m/s^3/sqrt(Hz)) equivalent to the
+    spec's wandering bias terms (``common.random_walk_density``: sqrt(K^2 + 2 sigma^2/Tc)
+    for a random walk K and a Gauss-Markov bias of std sigma = B / 0.61736, correlation
+    time Tc)."""
+    lines = ["# uuvgen IMU: measured rates (errors included) over (t - dt, t], body frame",
+             "# x forward, y left, z up. Kalibr noise parameters from the artefact's IMU spec",
+             "# (largest axis): noise densities rad/s/sqrt(Hz), m/s^2/sqrt(Hz); bias random",
+             "# walks rad/s^2/sqrt(Hz), m/s^3/sqrt(Hz). A Gauss-Markov bias (std sigma =",
+             "# B / 0.61736 from the bias instability B, correlation time Tc) is written as the",
+             "# random walk of its driving noise, sigma sqrt(2 / Tc), added in quadrature to",
+             "# any true random walk K; constant and turn-on biases are in the ground truth's",
+             "# b_w/b_a columns, with the Gauss-Markov and random-walk biases of every row."]
+    noise = {"gyroscope_noise_density": 0.0, "gyroscope_random_walk": 0.0,
+             "accelerometer_noise_density": 0.0, "accelerometer_random_walk": 0.0}
+    if spec is not None:
+        rw_g, how_g = random_walk_density(spec.gyro)
+        rw_a, how_a = random_walk_density(spec.accel)
+        noise = {"gyroscope_noise_density": max(spec.gyro.arw), "gyroscope_random_walk": rw_g,
+                 "accelerometer_noise_density": max(spec.accel.vrw),
+                 "accelerometer_random_walk": rw_a}
+        lines += [f"# gyroscope_random_walk: {how_g}", f"# accelerometer_random_walk: {how_a}"]
+    return ("\n".join(lines) + "\nsensor_type: imu\ncomment: uuvgen simulated IMU\n"
+            "T_BS:\n" + _matrix_yaml(np.eye(4)) + f"rate_hz: {rate_hz!r}\n"
+            + "".join(f"{k}: {v!r}\n" for k, v in noise.items()))
+
+
 def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | None = None,
           progress=None) -> dict:
     """Write the EuRoC directory at ``path`` (created here)."""
@@ -80,18 +120,23 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
     (path / "mav0/state_groundtruth_estimate0").mkdir(parents=True)
     files, counts, notes = [], {}, []
     spec = imu_spec(traj)
-    bias_w = bias_a = np.zeros(3)
-    if spec is not None:
-        bias_w = frames.apply(frames.T_FRD_FLU, np.asarray(spec.gyro.bias))
-        bias_a = frames.apply(frames.T_FRD_FLU, np.asarray(spec.accel.bias))
+    n = len(nav.t)
+    bias_w = bias_a = np.zeros((n, 3))
+    biases = true_biases(traj)
+    if biases is not None:
+        # the IMU row ending at truth time t[k] (k >= 1) holds the bias over (t[k-1], t[k]];
+        # the first truth row takes the bias of the first IMU interval
+        rows = np.searchsorted(np.asarray(traj.imu.t), nav.t)  # type: ignore[union-attr]
+        rows = np.clip(rows, 0, len(biases[0]) - 1)
+        bias_w = frames.apply(frames.T_FRD_FLU, biases[0][rows])
+        bias_a = frames.apply(frames.T_FRD_FLU, biases[1][rows])
     elif traj.imu is not None:
         notes.append("no IMU spec in the artefact: ground-truth biases written as zero")
 
     p = lf.position(nav.lat, nav.lon, nav.depth)
     q = frames.quat_from_dcm(lf.pose(nav.lat, nav.lon, nav.att))
     v = frames.apply(lf.dcm_wn(nav.lat, nav.lon), nav.vel_n)
-    n = len(nav.t)
-    gt = np.column_stack([p, q, v, np.tile(bias_w, (n, 1)), np.tile(bias_a, (n, 1))])
+    gt = np.column_stack([p, q, v, bias_w, bias_a])
     (path / GT_CSV).write_text(GT_HEADER + "\n" + _rows(to_ns(nav.t), gt))
     files.append(str(GT_CSV))
     counts["groundtruth"] = n
@@ -120,20 +165,7 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
         files.append(str(IMU_CSV))
         counts["imu"] = len(imu.t)
         dt = traj.dt
-        noise = {"gyroscope_noise_density": 0.0, "gyroscope_random_walk": 0.0,
-                 "accelerometer_noise_density": 0.0, "accelerometer_random_walk": 0.0}
-        if spec is not None:
-            noise = {"gyroscope_noise_density": max(spec.gyro.arw),
-                     "gyroscope_random_walk": max(spec.gyro.rrw),
-                     "accelerometer_noise_density": max(spec.accel.vrw),
-                     "accelerometer_random_walk": max(spec.accel.arrw)}
-        (path / "mav0/imu0/sensor.yaml").write_text(
-            "# uuvgen IMU: measured rates (errors included) over (t - dt, t], body frame\n"
-            "# x forward, y left, z up. Noise densities from the artefact's IMU spec (largest\n"
-            "# axis): rad/s/sqrt(Hz), rad/s^2/sqrt(Hz), m/s^2/sqrt(Hz), m/s^3/sqrt(Hz).\n"
-            "sensor_type: imu\ncomment: uuvgen simulated IMU\n"
-            "T_BS:\n" + _matrix_yaml(np.eye(4)) + f"rate_hz: {1.0 / dt!r}\n"
-            + "".join(f"{k}: {v!r}\n" for k, v in noise.items()))
+        (path / "mav0/imu0/sensor.yaml").write_text(sensor_yaml(spec, 1.0 / dt))
         files.append("mav0/imu0/sensor.yaml")
     else:
         notes.append("the artefact has no /imu group: ground truth only")
