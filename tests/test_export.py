@@ -351,7 +351,8 @@ def test_rest_rosbag(rest, work, frame):
         assert m.header.frame_id == "base_link_frd" and o.header.frame_id == "map_ned"
         assert np.allclose(f, [0, 0, -G], atol=1e-12) and np.allclose(w, [0, -WN, -WU], atol=1e-15)
         assert yaw == pytest.approx(math.pi / 2, abs=1e-12)
-    assert m.header.stamp.sec == 3 and m.header.stamp.nanosec == 0
+    # no UTC start in the run: stamped from 2000-01-01T00:00:00Z (946 684 800 s), never 0
+    assert m.header.stamp.sec == 946_684_800 + 3 and m.header.stamp.nanosec == 0
 
 
 def test_quaternions_rotate_body_axes_into_the_world(work):

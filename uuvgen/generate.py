@@ -269,6 +269,8 @@ def _attrs(inputs: Inputs, model: str, motion, nodes: int) -> dict:
     }
     if model == "psins":
         attrs["psins_transition_s"] = motion.transition_s
+    if mission.start.utc is not None:  # (only when given: runs without one are unchanged)
+        attrs["start_utc"] = mission.start.utc
     return attrs
 
 

@@ -35,7 +35,10 @@ Formats (local frames have their origin at the first exported sample):
 
   rosbag: a directory; map/base_link (ENU/FLU), or with --frame ned map_ned/base_link_frd
 
---from/--to are seconds on the artefact's time axis (a number, or with units: "2 min").
+--from/--to are seconds on the artefact's time axis (a number, or with units: "2 min");
+they cut the window, the stamps stay on the artefact's axis. tum, euroc and rosbag are
+stamped in UTC from the mission's start.utc or --epoch (rosbag without either: from
+2000-01-01T00:00:00Z, never 0).
 
 Guide: docs/guide/export.md (the manual's "export" page; make docs builds it).
 """
@@ -53,16 +56,23 @@ def register(app: typer.Typer) -> None:
                                          help="tum, rosbag: enu (default) or ned."),
         t_from: str | None = typer.Option(None, "--from", help="Window start, s."),
         t_to: str | None = typer.Option(None, "--to", help="Window end, s."),
+        epoch: str | None = typer.Option(
+            None, "--epoch", metavar="UTC",
+            help="UTC time of the run's first sample, ISO 8601 (2026-12-15T08:30:00Z): "
+                 "tum, euroc and rosbag are stamped from it (default: the mission's start.utc)."),
         force: bool = typer.Option(False, "--force", help="Overwrite a previous export."),
         as_json: bool = typer.Option(False, "--json", help="Print what was written as JSON."),
         quiet: bool = typer.Option(False, "-q", "--quiet", help="Print nothing on success."),
     ) -> None:
         from uuvgen.io.artefact import read_trajectory
         from uuvgen.io.export import check_export_path, export, get_format, resolve_frame
+        from uuvgen.io.export.common import parse_utc
 
-        with parameters({"format": "--format", "frame": "--frame"}):
+        with parameters({"format": "--format", "frame": "--frame", "epoch": "--epoch"}):
             spec = get_format(fmt.lower())
             frame = resolve_frame(spec, frame)  # fail before reading the artefact
+            if epoch is not None:
+                parse_utc(epoch, "epoch")
         check_export_path(output, spec.layout, force)
         t0, t1 = cli_quantity(t_from, "s", "--from"), cli_quantity(t_to, "s", "--to")
         if spec.name == "rosbag":
@@ -78,12 +88,12 @@ def register(app: typer.Typer) -> None:
                 with Progress(console=console(stderr=True), transient=True) as bar:
                     task = bar.add_task("writing bag", total=n)
                     result = export(traj, spec.name, output, t_from=t0, t_to=t1, frame=frame,
-                                    force=force, source=str(run),
+                                    force=force, source=str(run), epoch=epoch,
                                     progress=lambda done, total: bar.update(task, completed=done,
                                                                             total=total))
             else:
                 result = export(traj, spec.name, output, t_from=t0, t_to=t1, frame=frame,
-                                force=force, source=str(run))
+                                force=force, source=str(run), epoch=epoch)
         if as_json:
             print_json(result.to_json())
         elif not quiet:

@@ -14,9 +14,13 @@ from uuvgen.config.units import Angle, AngularRate, Duration, Frequency, Length,
 class Start(Model):
     """Initial state. Speed is also the initial speed setting; roll and pitch default to 0.
     ``time`` is the time stamp of the initial state (default 0 s): a plan re-creating a trial
-    window from T0 starts at T0, so the run shares the trial's time axis."""
+    window from T0 starts at T0, so the run shares the trial's time axis. ``utc`` (optional,
+    ISO 8601 with a zone, e.g. ``2026-12-15T08:30:00Z``) is the UTC time of the initial
+    state: exports with absolute stamps (TUM, EuRoC, ROS bags) are stamped from it."""
 
     time: Duration = 0.0
+    utc: str | None = Field(None, description="UTC time of the initial state, ISO 8601 "
+                                              "with a zone, e.g. '2026-12-15T08:30:00Z'")
     lat: Angle
     lon: Angle
     depth: Length
@@ -24,6 +28,29 @@ class Start(Model):
     speed: Speed = 0.0
     roll: Angle = 0.0
     pitch: Angle = 0.0
+
+    @field_validator("utc", mode="before")
+    @classmethod
+    def _utc(cls, v):
+        if v is None:
+            return None
+        import datetime as dt
+
+        if isinstance(v, dt.datetime):  # YAML reads an unquoted time stamp as one
+            d = v
+        else:
+            try:
+                d = dt.datetime.fromisoformat(str(v).strip())
+            except ValueError:
+                raise ValueError(f"expected an ISO 8601 UTC time such as "
+                                 f"2026-12-15T08:30:00Z (got {v!r})") from None
+        if d.tzinfo is None:
+            raise ValueError(f"{str(v)!r} has no time zone; add Z for UTC")
+        d = d.astimezone(dt.UTC)
+        if not 1970 <= d.year <= 2200:
+            raise ValueError(f"must be within 1970..2200 (got {d.year})")
+        return d.strftime("%Y-%m-%dT%H:%M:%S") + (f".{d.microsecond:06d}".rstrip("0")
+                                                  if d.microsecond else "") + "Z"
 
     @model_validator(mode="after")
     def _ranges(self):

@@ -30,6 +30,7 @@ marker, provenance, the IMU spec) is in ``common``, which they import at top lev
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import importlib
 import os
 from collections.abc import Callable, Iterator
@@ -218,15 +219,21 @@ def atomic_dir(path: str | os.PathLike, force: bool | None = None) -> Iterator[P
 # --------------------------------------------------------------------------------------
 def export(traj: Trajectory, fmt: str, path: str | os.PathLike, *, t_from: float | None = None,
            t_to: float | None = None, frame: str | None = None, force: bool = False,
-           source: str | None = None,
+           source: str | None = None, epoch: str | None = None,
            progress: Callable[[int, int], None] | None = None) -> ExportResult:
     """Export ``traj`` as ``fmt`` to ``path``; returns what was written.
 
     ``frame`` chooses the world frame where the format allows two (``enu`` or ``ned``);
     ``source`` names the artefact file in the export's metadata; ``progress(done, total)``
-    is called by the slow writers (rosbag).
+    is called by the slow writers (rosbag). ``epoch`` (ISO 8601 UTC, e.g.
+    ``2026-12-15T08:30:00Z``) is the UTC time of the run's first sample, overriding the
+    artefact's ``start_utc``: formats with absolute stamps (tum, euroc, rosbag) are stamped
+    from it, the others record it (``common.stamp_info``).
     """
+    from uuvgen.io.export.common import parse_utc
+
     spec = get_format(fmt)
+    epoch_override = parse_utc(epoch, "epoch") if epoch is not None else None
     frame = resolve_frame(spec, frame)
     if len(traj.nav.t) < 2:
         raise InputError("the trajectory has fewer than two samples")
@@ -235,6 +242,10 @@ def export(traj: Trajectory, fmt: str, path: str | os.PathLike, *, t_from: float
         module.require()  # an optional dependency fails here, before anything is written
     p = check_export_path(path, spec.layout, force)
     part = window(traj, t_from, t_to)
+    if epoch_override is not None:
+        if part is traj:
+            part = dataclasses.replace(traj, attrs=dict(traj.attrs))
+        part.attrs["export_epoch_ns"] = epoch_override
     kw = {"frame": frame, "source": source, "progress": progress}
     if spec.layout == "file":
         from uuvgen.io.artefact import atomic_path

@@ -8,6 +8,7 @@ imports this module too, so no module imports its parent package lazily.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -166,3 +167,175 @@ def random_walk_density(sensor) -> tuple[float, str]:
         parts.append("Gauss-Markov sigma sqrt(2/Tc), sigma = B / 0.61736")
     how = " + ".join(parts) if parts else "no wandering bias"
     return float(total.max()), how
+
+
+# --------------------------------------------------------------------------------------
+# Time stamps
+# --------------------------------------------------------------------------------------
+NS = 1_000_000_000
+
+#: The epoch of ROS bags whose run has no UTC start (``start.utc``, ``--epoch``): ROS reads a
+#: stamp of exactly 0 as "time zero / latest", so a bag never starts at 1970-01-01.
+ROS_DEFAULT_EPOCH = "2000-01-01T00:00:00Z"
+
+
+def parse_utc(text: str, what: str = "epoch") -> int:
+    """An ISO 8601 UTC time (``2026-12-15T08:30:00Z``, or with an offset, ``+01:00``) ->
+    integer nanoseconds since 1970-01-01T00:00:00Z. A time without a zone is refused (it
+    could be any local time)."""
+    import datetime as _dt
+
+    from uuvgen.errors import ParameterError
+
+    s = str(text).strip()
+    try:
+        d = _dt.datetime.fromisoformat(s)
+    except ValueError:
+        raise ParameterError(what, f"expected an ISO 8601 UTC time such as "
+                             f"2026-12-15T08:30:00Z (got {s!r})") from None
+    if d.tzinfo is None:
+        raise ParameterError(what, f"{s!r} has no time zone; add Z for UTC "
+                             f"(e.g. {s}Z)")
+    delta = d - _dt.datetime(1970, 1, 1, tzinfo=_dt.UTC)
+    return (delta.days * 86_400 + delta.seconds) * NS + delta.microseconds * 1000
+
+
+def format_utc(ns: int) -> str:
+    """Integer nanoseconds since 1970 -> ISO 8601 UTC (``...Z``, fraction as needed)."""
+    import datetime as _dt
+
+    sec, frac = divmod(int(ns), NS)
+    d = _dt.datetime(1970, 1, 1, tzinfo=_dt.UTC) + _dt.timedelta(seconds=sec)
+    text = d.strftime("%Y-%m-%dT%H:%M:%S")
+    if frac:
+        text += "." + f"{frac:09d}".rstrip("0")
+    return text + "Z"
+
+
+def time_origin(traj: Trajectory) -> float:
+    """The run's first truth time, s (its ``start.time``), also for a windowed export."""
+    return float(traj.attrs.get("export_t_origin_s", traj.nav.t[0]))
+
+
+def epoch_ns(traj: Trajectory) -> int | None:
+    """The UTC time of the run's first sample in ns since 1970: the export's ``epoch``
+    (``export_epoch_ns``, set by :func:`uuvgen.io.export.export`) when given, else the
+    artefact's ``start_utc`` (the mission's ``start.utc``), else None."""
+    if traj.attrs.get("export_epoch_ns") is not None:
+        return int(traj.attrs["export_epoch_ns"])
+    text = traj.attrs.get("start_utc")
+    if text is None or str(text) == "":
+        return None
+    return parse_utc(str(text), "start_utc attribute")
+
+
+def _rate(traj: Trajectory) -> float | None:
+    if "rate_hz" in traj.attrs:
+        return float(traj.attrs["rate_hz"])
+    if "dt" in traj.attrs:
+        return 1.0 / float(traj.attrs["dt"])
+    return None
+
+
+def _grid(traj: Trajectory, t: np.ndarray) -> tuple[np.ndarray, float] | None:
+    """(sample index k from the run's first sample, rate) when every time in ``t`` is
+    t0 + k / rate to rounding; None when the times are not on the run's rate grid (an
+    imported log)."""
+    rate = _rate(traj)
+    if rate is None or not (np.isfinite(rate) and rate > 0) or len(t) == 0:
+        return None
+    t0 = time_origin(traj)
+    k = np.rint((t - t0) * rate)
+    scale = max(1.0, float(np.abs(t).max()))
+    if np.abs(t - (t0 + k / rate)).max() > 1e-9 * scale:
+        return None
+    return k.astype(np.int64), rate
+
+
+def stamps_ns(traj: Trajectory, t: np.ndarray, epoch: int | None = None) -> np.ndarray:
+    """Integer nanosecond stamps of the times ``t`` (s, on the artefact's axis): from the
+    integer sample index where the times are on the run's grid (t0 + k / rate, so no float
+    noise), else from the times. With ``epoch`` (ns since 1970, the UTC of the run's first
+    sample, see :func:`epoch_ns`) the stamps are UTC: epoch + (t - t0); without it they are
+    the artefact's seconds in ns."""
+    t = np.asarray(t, float)
+    t0 = time_origin(traj)
+    base = int(epoch) if epoch is not None else _seconds_ns(t0)
+    grid = _grid(traj, t)
+    if grid is not None:
+        k, rate = grid
+        step = NS / rate
+        if abs(step - round(step)) < 1e-6:
+            off = k * int(round(step))
+        else:
+            off = np.rint(k * step).astype(np.int64)
+        return base + off
+    return base + np.rint((t - t0) * NS).astype(np.int64)
+
+
+def _seconds_ns(t: float) -> int:
+    sec = math.floor(t)
+    return int(sec) * NS + int(round((t - sec) * NS))
+
+
+def stamp_info(traj: Trajectory, epoch: int | None) -> dict[str, Any]:
+    """What an export records about its time stamps: stamp = t + offset (ns), and the UTC
+    of the run's first sample when there is one."""
+    t0 = time_origin(traj)
+    if epoch is None:
+        return {"time": "s on the artefact's time axis", "stamp_offset_ns": 0}
+    return {"time": "UTC, ns since 1970-01-01T00:00:00Z", "start_utc": format_utc(epoch),
+            "stamp_offset_ns": int(epoch) - _seconds_ns(t0)}
+
+
+def time_digits(traj: Trajectory) -> int:
+    """Decimals a time in s needs at the run's rate (2 at 100 Hz, 3 at 200 Hz, 9 when the
+    period is no whole number of nanoseconds' decimal fraction)."""
+    rate = _rate(traj)
+    if rate is None:
+        return 9
+    for d in range(10):
+        period = 10 ** d / rate
+        if abs(period - round(period)) < 1e-9 * max(1.0, period):
+            return d
+    return 9
+
+
+def seconds_text(ns: np.ndarray, digits: int) -> list[str]:
+    """Integer nanoseconds -> decimal seconds with ``digits`` decimals, exactly (no float
+    rounding, no ``-0``)."""
+    out = []
+    for n in np.asarray(ns, np.int64).tolist():
+        sign = "-" if n < 0 else ""
+        sec, frac = divmod(abs(n), NS)
+        text = f"{sign}{sec}"
+        if digits > 0:
+            text += "." + f"{frac:09d}"[:digits]
+        out.append(text)
+    return out
+
+
+def times_text(traj: Trajectory, t: np.ndarray, epoch: int | None = None) -> list[str]:
+    """The times ``t`` as text for a text export: on the rate grid, from the sample index
+    with the digits the rate needs (``0.35``, never ``0.35000000000000003``); else the
+    shortest text that reads back to the float (``-0.0`` as ``0.0``). With ``epoch``, UTC
+    seconds since 1970 (see :func:`stamps_ns`)."""
+    t = np.asarray(t, float)
+    if _grid(traj, t) is not None or epoch is not None:
+        digits = time_digits(traj) if _grid(traj, t) is not None else 9
+        return seconds_text(stamps_ns(traj, t, epoch), digits)
+    return [repr(v + 0.0) for v in t.tolist()]
+
+
+def clean(values: np.ndarray) -> np.ndarray:
+    """``values`` without negative zeros (``-0.0 + 0.0`` is ``0.0``)."""
+    return np.asarray(values, float) + 0.0
+
+
+def clean15(values: np.ndarray) -> np.ndarray:
+    """Values computed from stored ones (degrees converted from radians, segment start times
+    summed from durations), rounded to 15 significant digits: the float noise of the
+    computation goes (``-29.999999999999996`` -> ``-30.0``), a double's precision of
+    the angle stays (1e-15 relative); no negative zeros."""
+    x = np.asarray(values, float)
+    return np.array([float(f"{v:.15g}") for v in x.ravel().tolist()]).reshape(x.shape) + 0.0

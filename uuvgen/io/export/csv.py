@@ -11,10 +11,15 @@ Layout of the output directory (uuvgen's own frames: NED navigation, FRD body)::
     commands.csv  time (s),speed (m/s),rudder (deg),stern (deg),yaw_rate (deg/s),pitch (deg)
     uuvgen-export.json   provenance, frames, window
 
-One header row, ``name (unit)`` per column as gnss-ins-sim writes and parses them, comma
-separated, no comment lines; values are the shortest decimal that reads back to the same
-float64 (Python's ``repr``). The IMU rows are the rates over each interval (t - dt, t]
-(measured = with the IMU errors, true = without); the increments are rate x dt exactly.
+One header row, ``name (unit)`` per column (pandas-friendly; gnss-ins-sim reads its own
+one-file-per-quantity layout, ``--format gnss-ins-sim``), comma separated, no comment lines.
+Times are the artefact's seconds, printed from the integer sample index with the decimals
+the rate needs (``0.35`` at 100 Hz; the marker's ``time`` records a UTC start when the run
+has one); SI values are the shortest decimal that reads back to the same float64 (Python's
+``repr``), degrees are rounded to 15 significant digits (the radian-to-degree conversion's
+noise: ``-30.0``, not ``-29.999999999999996``); never ``-0.0``.
+The IMU rows are the rates over each interval (t - dt, t] (measured = with the IMU
+errors, true = without); the increments are rate x dt exactly.
 Body axes x forward, y starboard, z down: at rest the accelerometer reads -g on z (specific
 force +g up). Heading is clockwise from north in [0, 360) deg. Bracketed columns appear
 when the artefact has them (an imported trial may lack body velocity or rates).
@@ -30,7 +35,16 @@ import numpy as np
 
 from uuvgen.data import Commands, ImuData, Nav, Trajectory
 from uuvgen.errors import InputError
-from uuvgen.io.export.common import MARKER, provenance, write_marker
+from uuvgen.io.export.common import (
+    MARKER,
+    clean,
+    clean15,
+    epoch_ns,
+    provenance,
+    stamp_info,
+    times_text,
+    write_marker,
+)
 from uuvgen.units import DEG
 
 TRUTH_FILE, IMU_FILE, COMMANDS_FILE = "truth.csv", "imu.csv", "commands.csv"
@@ -68,7 +82,7 @@ _HEADER = re.compile(r"^\s*([^()]+?)\s*\(([^()]*)\)\s*$")
 
 
 def _out_units(unit: str, x: np.ndarray) -> np.ndarray:
-    return np.degrees(x) if unit.startswith("deg") else x
+    return clean15(np.degrees(x)) if unit.startswith("deg") else clean(x)
 
 
 def _table(obj, spec) -> tuple[list[str], np.ndarray]:
@@ -84,12 +98,16 @@ def _table(obj, spec) -> tuple[list[str], np.ndarray]:
     return headers, np.column_stack(cols)
 
 
-def _write_table(path: Path, headers: list[str], data: np.ndarray, block: int = 20000) -> None:
+def _write_table(path: Path, headers: list[str], data: np.ndarray, times: list[str],
+                 block: int = 20000) -> None:
+    """The header row, then per row the time's text and the other columns' shortest
+    round-trip decimals (column 0 of ``data`` is the time, replaced by ``times``)."""
     with open(path, "w", encoding="ascii", newline="\n") as f:
         f.write(",".join(headers) + "\n")
         for i in range(0, len(data), block):
-            rows = data[i:i + block].tolist()
-            f.write("\n".join(",".join(map(repr, r)) for r in rows))
+            rows = data[i:i + block, 1:].tolist()
+            f.write("\n".join(ts + "," + ",".join(map(repr, r))
+                              for ts, r in zip(times[i:i + block], rows, strict=True)))
             f.write("\n")
 
 
@@ -100,17 +118,18 @@ def write(traj: Trajectory, path: Path, *, frame: str = "ned", source: str | Non
     path.mkdir()
     files, counts = [], {}
     h, d = _table(traj.nav, TRUTH_COLUMNS)
-    _write_table(path / TRUTH_FILE, h, d)
+    _write_table(path / TRUTH_FILE, h, d, times_text(traj, traj.nav.t))
     files.append(TRUTH_FILE)
     counts["truth"] = len(d)
     if traj.imu is not None:
         h, d = _table(traj.imu, IMU_COLUMNS)
-        _write_table(path / IMU_FILE, h, d)
+        _write_table(path / IMU_FILE, h, d, times_text(traj, traj.imu.t))
         files.append(IMU_FILE)
         counts["imu"] = len(d)
     if traj.commands is not None:
         h, d = _table(traj.commands, COMMAND_COLUMNS)
-        _write_table(path / COMMANDS_FILE, h, d)
+        # (segment start times need not lie on the sample grid)
+        _write_table(path / COMMANDS_FILE, h, d, list(map(repr, clean15(traj.commands.t).tolist())))
         files.append(COMMANDS_FILE)
         counts["commands"] = len(d)
     notes = [] if traj.imu is not None else ["the artefact has no /imu group: no imu.csv"]
@@ -120,6 +139,7 @@ def write(traj: Trajectory, path: Path, *, frame: str = "ned", source: str | Non
         "angles": "degrees; heading clockwise from north in [0, 360)",
         "imu_dt_s": traj.dt if traj.imu is not None else None,
         "window_s": [float(traj.nav.t[0]), float(traj.nav.t[-1])],
+        "time": stamp_info(traj, epoch_ns(traj)),
         "provenance": provenance(traj, source)}))
     return {"files": files, "counts": counts, "notes": notes}
 

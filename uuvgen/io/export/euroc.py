@@ -19,7 +19,9 @@ Frames. R is the local tangent plane at the first exported sample (``frames.Loca
 WGS84, through ECEF): x east, y north, z up, origin at that point (its latitude, longitude
 and height are in ``state_groundtruth_estimate0/sensor.yaml`` and the marker). S = B is the
 vehicle's forward-left-up frame. Timestamps are integer nanoseconds of the artefact's time
-axis (``round(t * 1e9)``). The IMU rows are the measured rates over (t - dt, t]: gyro
+axis, from the integer sample index (no float noise), or UTC ns since 1970 when
+the run has a UTC start (``start.utc`` in the mission, ``--epoch``); the marker's ``time``
+gives ``stamp_offset_ns`` (stamp - t). The IMU rows are the measured rates over (t - dt, t]: gyro
 omega_ib (Earth rate included), accelerometer specific force (+g along z at rest, level).
 Ground truth: position, orientation q_RS (Hamilton, w first, body to world), velocity in R,
 and as biases b_w, b_a the true bias of the IMU interval ending at the row (constant,
@@ -39,9 +41,13 @@ from uuvgen.data import ImuData, Nav, Trajectory
 from uuvgen.io.export import frames
 from uuvgen.io.export.common import (
     MARKER,
+    clean,
+    epoch_ns,
     imu_spec,
     provenance,
     random_walk_density,
+    stamp_info,
+    stamps_ns,
     true_biases,
     write_marker,
 )
@@ -71,6 +77,7 @@ def from_ns(ns: np.ndarray) -> np.ndarray:
 
 
 def _rows(ns: np.ndarray, data: np.ndarray) -> str:
+    data = clean(data)
     return "\n".join(f"{n}," + ",".join(map(repr, r)) for n, r in zip(ns.tolist(), data.tolist(),
                                                                    strict=True)) + "\n"
 
@@ -137,7 +144,8 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
     q = frames.quat_from_dcm(lf.pose(nav.lat, nav.lon, nav.att))
     v = frames.apply(lf.dcm_wn(nav.lat, nav.lon), nav.vel_n)
     gt = np.column_stack([p, q, v, bias_w, bias_a])
-    (path / GT_CSV).write_text(GT_HEADER + "\n" + _rows(to_ns(nav.t), gt))
+    epoch = epoch_ns(traj)
+    (path / GT_CSV).write_text(GT_HEADER + "\n" + _rows(stamps_ns(traj, nav.t, epoch), gt))
     files.append(str(GT_CSV))
     counts["groundtruth"] = n
     origin = lf.describe()
@@ -161,7 +169,8 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
         imu = traj.imu
         w = frames.apply(frames.T_FRD_FLU, imu.gyro)
         a = frames.apply(frames.T_FRD_FLU, imu.accel)
-        (path / IMU_CSV).write_text(IMU_HEADER + "\n" + _rows(to_ns(imu.t), np.column_stack([w, a])))
+        (path / IMU_CSV).write_text(IMU_HEADER + "\n" + _rows(stamps_ns(traj, imu.t, epoch),
+                                                             np.column_stack([w, a])))
         files.append(str(IMU_CSV))
         counts["imu"] = len(imu.t)
         dt = traj.dt
@@ -173,6 +182,7 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
         "format": "euroc", "frames": {"R": "ENU tangent plane at the origin", "S": "FLU body"},
         "origin": origin, "window_s": [float(nav.t[0]), float(nav.t[-1])],
         "imu_dt_s": traj.dt if traj.imu is not None else None,
+        "time": stamp_info(traj, epoch),
         "provenance": provenance(traj, source)}))
     return {"files": files, "counts": counts, "notes": notes, "origin": origin}
 
@@ -189,8 +199,9 @@ def read(path: Path) -> Trajectory:
     import json
 
     lf = _origin(path)
+    offset = int(json.loads((path / MARKER).read_text()).get("time", {}).get("stamp_offset_ns", 0))
     t = from_ns(np.loadtxt(path / GT_CSV, delimiter=",", skiprows=1, usecols=0, dtype=np.int64,
-                           ndmin=1))
+                           ndmin=1) - offset)
     vals = np.loadtxt(path / GT_CSV, delimiter=",", skiprows=1, ndmin=2)[:, 1:]
     lat, lon, depth = lf.geodetic(vals[:, 0:3])
     att = lf.attitude(lat, lon, frames.dcm_from_quat(vals[:, 3:7]))
@@ -199,7 +210,7 @@ def read(path: Path) -> Trajectory:
     imu = None
     if (path / IMU_CSV).is_file():
         ti = from_ns(np.loadtxt(path / IMU_CSV, delimiter=",", skiprows=1, usecols=0,
-                                dtype=np.int64, ndmin=1))
+                                dtype=np.int64, ndmin=1) - offset)
         d = np.loadtxt(path / IMU_CSV, delimiter=",", skiprows=1, ndmin=2)[:, 1:]
         dt = float(json.loads((path / MARKER).read_text()).get("imu_dt_s") or
                    np.median(np.diff(ti)))

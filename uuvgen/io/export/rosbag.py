@@ -25,9 +25,13 @@ Frames (REP-103, REP-105, REP-145). Default ``enu``: world ``map`` = the WGS84 t
 at the first exported sample, x east, y north, z up; body ``base_link`` x forward, y left,
 z up; at rest and level the accelerometer reads +g along z, and a heading of 90 deg (east)
 is yaw 0. With ``ned``: ``map_ned`` (x north, y east, z down) and ``base_link_frd``
-(x forward, y right, z down), yaw = heading. Time stamps are the artefact's time axis
-(``header.stamp`` and the bag's receive time in ns; t must be >= 0). The bag's
-``custom_data`` records the frame and the origin (radians, exactly) and the source.
+(x forward, y right, z down), yaw = heading. Time stamps (``header.stamp`` and the bag's
+receive time, ns) are UTC: the run's UTC start (``start.utc`` in the mission, ``--epoch``)
+plus the time since the run's first sample, from the integer sample index; a run without
+a UTC start is stamped from ``ROS_DEFAULT_EPOCH`` (2000-01-01T00:00:00Z), never from 0
+(which ROS reads as "latest"). The bag's ``custom_data`` records the frame, the origin
+(radians, exactly), the source, ``uuvgen_start_utc`` and ``uuvgen_stamp_offset_ns``
+(stamp - t).
 """
 
 from __future__ import annotations
@@ -40,7 +44,14 @@ import numpy as np
 from uuvgen.data import ImuData, Nav, Trajectory
 from uuvgen.errors import InputError, UsageError
 from uuvgen.io.export import frames
-from uuvgen.io.export.common import imu_spec
+from uuvgen.io.export.common import (
+    ROS_DEFAULT_EPOCH,
+    epoch_ns,
+    imu_spec,
+    parse_utc,
+    stamp_info,
+    stamps_ns,
+)
 
 IMU_TOPIC = "/imu/data_raw"
 ODOM_TOPIC = "/ground_truth/odom"
@@ -108,14 +119,23 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
     require()
     ts = _typestore()
     nav = traj.nav
-    if np.any(np.asarray(nav.t) < 0) or (traj.imu is not None and np.any(traj.imu.t < 0)):
-        raise InputError("rosbag: time stamps must be >= 0 s (start the window at t0 >= 0 s)")
+    notes: list[str] = []
+    epoch = epoch_ns(traj)
+    if epoch is None:
+        epoch = parse_utc(ROS_DEFAULT_EPOCH)
+        notes.append(f"the run has no UTC start (start.utc, --epoch): stamped from "
+                     f"{ROS_DEFAULT_EPOCH}")
+    stamps = stamp_info(traj, epoch)
+    odo_ns = stamps_ns(traj, nav.t, epoch)
+    imu_ns = stamps_ns(traj, traj.imu.t, epoch) if traj.imu is not None else None
+    if odo_ns.min() <= 0 or (imu_ns is not None and len(imu_ns) and imu_ns.min() <= 0):
+        raise InputError(f"rosbag: time stamps must be after 1970-01-01T00:00:00Z (the run "
+                         f"starts at {stamps.get('start_utc')}); give a later epoch")
     lf = frames.local_frame_for(nav, frame)
     world_id, body_id = FRAME_IDS[frame]
     origin = lf.describe()
-    notes: list[str] = []
-    odo = _odometry(nav, lf, notes)
-    imu = _imu_stream(traj, lf)
+    odo = _odometry(nav, lf, notes, odo_ns)
+    imu = _imu_stream(traj, lf, imu_ns)
     if traj.imu is None:
         notes.append("the artefact has no /imu group: odometry only")
     imu_rows = len(imu.ns)
@@ -124,7 +144,9 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
     for key, value in (("uuvgen_frame", frame), ("uuvgen_source", str(source or "")),
                        ("uuvgen_origin_lat_rad", repr(origin["origin_lat_rad"])),
                        ("uuvgen_origin_lon_rad", repr(origin["origin_lon_rad"])),
-                       ("uuvgen_origin_depth_m", repr(origin["origin_depth_m"]))):
+                       ("uuvgen_origin_depth_m", repr(origin["origin_depth_m"])),
+                       ("uuvgen_start_utc", stamps["start_utc"]),
+                       ("uuvgen_stamp_offset_ns", str(stamps["stamp_offset_ns"]))):
         if hasattr(writer, "set_custom_data"):
             writer.set_custom_data(key, value)
     with writer:
@@ -143,10 +165,9 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
             "notes": notes}
 
 
-def _odometry(nav: Nav, lf: frames.LocalFrame, notes: list[str]) -> _Odometry:
-    """The odometry of ``nav`` in the local frame ``lf``; without body rates the angular
-    twist is zero (and ``notes`` says so)."""
-    from uuvgen.io.export.euroc import to_ns
+def _odometry(nav: Nav, lf: frames.LocalFrame, notes: list[str], ns: np.ndarray) -> _Odometry:
+    """The odometry of ``nav`` in the local frame ``lf``, stamped ``ns``; without body rates
+    the angular twist is zero (and ``notes`` says so)."""
     from uuvgen.nav import earth
 
     pos = lf.position(nav.lat, nav.lon, nav.depth)
@@ -160,18 +181,16 @@ def _odometry(nav: Nav, lf: frames.LocalFrame, notes: list[str]) -> _Odometry:
     else:
         w_eb = np.zeros((len(nav.t), 3))
         notes.append("no body rates in the artefact: odometry angular twist is zero")
-    return _Odometry(ns=to_ns(nav.t), pos=pos, quat=quat, lin=lf.body_vec(vel_b),
+    return _Odometry(ns=ns, pos=pos, quat=quat, lin=lf.body_vec(vel_b),
                      ang=lf.body_vec(w_eb))
 
 
-def _imu_stream(traj: Trajectory, lf: frames.LocalFrame) -> _ImuStream:
-    """The artefact's measured IMU in the body frame of ``lf`` (an empty stream without an
-    /imu group); rate covariances from the IMU spec's white noise (N^2 / dt), zero without
-    a spec; orientation marked unknown (covariance[0] = -1)."""
-    from uuvgen.io.export.euroc import to_ns
-
+def _imu_stream(traj: Trajectory, lf: frames.LocalFrame, ns: np.ndarray | None) -> _ImuStream:
+    """The artefact's measured IMU in the body frame of ``lf``, stamped ``ns`` (an empty
+    stream without an /imu group); rate covariances from the IMU spec's white noise
+    (N^2 / dt), zero without a spec; orientation marked unknown (covariance[0] = -1)."""
     imu = traj.imu
-    if imu is None:
+    if imu is None or ns is None:
         return _ImuStream(ns=np.zeros(0, dtype=np.int64), gyro=np.zeros((0, 3)),
                           acc=np.zeros((0, 3)), cov_w=np.zeros(9), cov_a=np.zeros(9),
                           no_orientation=np.zeros(9))
@@ -184,7 +203,7 @@ def _imu_stream(traj: Trajectory, lf: frames.LocalFrame) -> _ImuStream:
         cov_a[[0, 4, 8]] = np.asarray(spec.accel.vrw) ** 2 / dt
     no_orientation = np.zeros(9)
     no_orientation[0] = -1.0
-    return _ImuStream(ns=to_ns(imu.t), gyro=lf.body_vec(imu.gyro), acc=lf.body_vec(imu.accel),
+    return _ImuStream(ns=ns, gyro=lf.body_vec(imu.gyro), acc=lf.body_vec(imu.accel),
                       cov_w=cov_w, cov_a=cov_a, no_orientation=no_orientation)
 
 
@@ -280,6 +299,7 @@ def read(path: Path) -> Trajectory:
     lf = frames.LocalFrame(float(custom["uuvgen_origin_lat_rad"]),
                            float(custom["uuvgen_origin_lon_rad"]),
                            float(custom["uuvgen_origin_depth_m"]), frame)
+    offset = int(custom.get("uuvgen_stamp_offset_ns", 0) or 0)
     ts = _typestore()
     odom, imu_rows = [], []
     with Reader(path) as reader:
@@ -297,7 +317,7 @@ def read(path: Path) -> Trajectory:
                 imu_rows.append([m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec,
                                  w.x, w.y, w.z, a.x, a.y, a.z])
     od = np.array([r[1:] for r in odom], float)
-    t = from_ns(np.array([r[0] for r in odom], np.int64))
+    t = from_ns(np.array([r[0] for r in odom], np.int64) - offset)
     lat, lon, depth = lf.geodetic(od[:, 0:3])
     att = lf.attitude(lat, lon, frames.dcm_from_quat(od[:, 3:7]))
     c_nb = frames.dcm_nb(att)
@@ -309,7 +329,7 @@ def read(path: Path) -> Trajectory:
     imu = None
     if imu_rows:
         d = np.array([r[1:] for r in imu_rows], float)
-        ti = from_ns(np.array([r[0] for r in imu_rows], np.int64))
+        ti = from_ns(np.array([r[0] for r in imu_rows], np.int64) - offset)
         dt = float(np.median(np.diff(ti))) if len(ti) > 1 else 0.0
         w, a = lf.body_vec(d[:, 0:3]), lf.body_vec(d[:, 3:6])
         imu = ImuData(t=ti, gyro=w, accel=a, gyro_true=w, accel_true=a, dtheta=w * dt,

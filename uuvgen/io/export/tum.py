@@ -4,7 +4,10 @@ One line per truth sample, space separated::
 
     timestamp tx ty tz qx qy qz qw
 
-``timestamp`` in s (the artefact's time axis), ``t`` the position (m) in a local metric
+``timestamp`` in s: the artefact's time axis, or UTC seconds since 1970 when the run has a
+UTC start (``start.utc`` in the mission, ``--epoch``); printed from the integer sample index
+with the decimals the rate needs (``0.35`` at 100 Hz). The header's ``stamp_offset_ns``
+is stamp - t. ``t`` the position (m) in a local metric
 frame, ``q`` the orientation of the body in that frame (Hamilton, body to world, scalar
 last as TUM writes it). The frame (``--frame``):
 
@@ -30,6 +33,7 @@ import numpy as np
 from uuvgen.data import Nav, Trajectory
 from uuvgen.errors import InputError
 from uuvgen.io.export import frames
+from uuvgen.io.export.common import NS, clean, epoch_ns, stamp_info, times_text
 
 COLUMNS = ("timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw")
 
@@ -49,10 +53,18 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
     head += [f"# {k}: {origin[k]!r}" for k in ("origin_lat_rad", "origin_lon_rad",
                                                 "origin_depth_m", "origin_lat_deg",
                                                 "origin_lon_deg", "origin_height_m")]
-    data = np.column_stack([nav.t, p, q[:, 1:4], q[:, 0]])
+    epoch = epoch_ns(traj)
+    stamps = stamp_info(traj, epoch)
+    head.append(f"# time: {stamps['time']}")
+    if epoch is not None:
+        head.append(f"# start_utc: {stamps['start_utc']}")
+    head.append(f"# stamp_offset_ns: {stamps['stamp_offset_ns']}")
+    times = times_text(traj, nav.t, epoch)
+    data = clean(np.column_stack([p, q[:, 1:4], q[:, 0]]))
     with open(path, "w", encoding="ascii", newline="\n") as f:
         f.write("\n".join(head) + "\n")
-        f.write("\n".join(" ".join(map(repr, r)) for r in data.tolist()) + "\n")
+        f.write("\n".join(f"{ts} " + " ".join(map(repr, r))
+                          for ts, r in zip(times, data.tolist(), strict=True)) + "\n")
     notes = ["TUM holds poses only: no velocity, no IMU"]
     return {"files": [Path(path).name], "counts": {"poses": len(data)}, "origin": origin,
             "notes": notes}
@@ -70,7 +82,18 @@ def read_header(path: Path) -> dict[str, Any]:
             elif ":" in body and body.split(":", 1)[0].startswith("origin_"):
                 k, v = body.split(":", 1)
                 out[k.strip()] = float(v)
+            elif body.startswith("stamp_offset_ns:"):
+                out["stamp_offset_ns"] = int(body.split(":", 1)[1])
     return out
+
+
+def _stamps_back(path: Path, offset_ns: int) -> np.ndarray:
+    from decimal import Decimal
+
+    with open(path, encoding="ascii") as f:
+        stamps = [Decimal(line.split(None, 1)[0]) for line in f if line.strip()
+                  and not line.startswith("#")]
+    return np.array([float(s - Decimal(offset_ns) / NS) for s in stamps])
 
 
 def read(path: Path) -> Trajectory:
@@ -84,5 +107,9 @@ def read(path: Path) -> Trajectory:
     lat, lon, depth = lf.geodetic(d[:, 1:4])
     q = np.column_stack([d[:, 7], d[:, 4:7]])
     att = lf.attitude(lat, lon, frames.dcm_from_quat(q))
-    nav = Nav(t=d[:, 0], lat=lat, lon=lon, depth=depth, att=att, vel_n=np.zeros((len(d), 3)))
+    t = d[:, 0]
+    offset = h.get("stamp_offset_ns", 0)
+    if offset:  # UTC stamps: back to the artefact's axis (the stamp's text, exactly)
+        t = _stamps_back(path, offset)
+    nav = Nav(t=t, lat=lat, lon=lon, depth=depth, att=att, vel_n=np.zeros((len(d), 3)))
     return Trajectory(nav=nav, attrs={"export_format": "tum"})
