@@ -17,13 +17,51 @@ app = typer.Typer(
     name="uuvgen",
     help="High-fidelity UUV motion data: LAAV model -> truth AVP + IMU; trial logs in; scores out.",
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,
     pretty_exceptions_enable=False,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
 
 _registered = False
+
+
+def _conventional_help() -> None:
+    """Help in the usual notation (``--force``, not ``--force <bool>``; ``RUN``, not
+    ``{run}``): typer >= 0.2x prints a type after every option, flags included, and braces
+    around required arguments. Applied where those hooks exist; older typers already print
+    the usual notation."""
+    core = getattr(typer, "core", None)
+    opt = getattr(core, "TyperOption", None)
+    arg = getattr(core, "TyperArgument", None)
+    if opt is not None and hasattr(opt, "display_type_rich"):
+        shown = opt.display_type_rich
+
+        def display_type_rich(self, ctx):
+            if getattr(self, "is_flag", False) or getattr(self, "count", False):
+                return None
+            return shown(self, ctx)
+
+        opt.display_type_rich = display_type_rich
+    if arg is not None and hasattr(arg, "_usage_display_name"):
+        def _name(self) -> str:
+            return str(self.metavar or self.name).upper()
+
+        def _usage_display_name(self) -> str:
+            name = _name(self) if self.required else f"[{_name(self)}]"
+            return name + ("..." if self.nargs != 1 else "")
+
+        def _rich_display_name(self) -> str:
+            return _name(self) + ("..." if self.metavar is None and self.nargs != 1 else "")
+
+        arg._usage_display_name = _usage_display_name
+        if hasattr(arg, "_rich_display_name"):
+            arg._rich_display_name = _rich_display_name
+        if hasattr(arg, "display_type_rich"):
+            arg.display_type_rich = lambda self, ctx: None
+
+
+_conventional_help()
 
 
 def _register() -> None:
@@ -102,12 +140,13 @@ def main() -> None:
 @app.callback(invoke_without_command=True)
 def _root(
     ctx: typer.Context,
-    version: bool = typer.Option(False, "--version", help="Print the version and exit."),
+    version: bool = typer.Option(False, "-V", "--version",
+                                 help="Print the version (uuvgen X.Y.Z) and exit."),
 ) -> None:
     if version:
         from uuvgen import __version__
 
-        typer.echo(__version__)
+        typer.echo(f"uuvgen {__version__}")
         raise typer.Exit(0)
     if ctx.invoked_subcommand is None:
         text = ctx.get_help()  # rich help prints itself and returns ""

@@ -153,8 +153,8 @@ def exit_status(exc: BaseException) -> tuple[int, str | None]:
                                else os_reason(exc))
     if _looks_like_usage_error(exc):
         ctx = getattr(exc, "ctx", None)
-        path = str(getattr(ctx, "command_path", "") or "uuvgen")
-        sub = path.partition(" ")[2]
+        sub = _subcommand_path(ctx)
+        path = f"uuvgen {sub}" if sub else "uuvgen"
         format_message: Callable[[], str] = exc.format_message  # type: ignore[attr-defined]
         text = format_message()
         return int(getattr(exc, "exit_code", 2) or 2), \
@@ -162,6 +162,16 @@ def exit_status(exc: BaseException) -> tuple[int, str | None]:
     first = (str(exc).strip().splitlines() or [""])[0]
     return EXIT_INTERNAL, (f"internal error: {type(exc).__name__}: {first} (a bug: "
                            "UUVGEN_DEBUG=1 shows the traceback)")
+
+
+def _subcommand_path(ctx: Any) -> str:
+    """The sub-command names of a click context (``"export"``), without the program's
+    name, however it was started (``uuvgen``, ``python -m uuvgen``)."""
+    names = []
+    while ctx is not None and getattr(ctx, "parent", None) is not None:
+        names.append(str(ctx.info_name or ""))
+        ctx = ctx.parent
+    return " ".join(reversed([n for n in names if n]))
 
 
 def _silence_stdout() -> None:
@@ -242,9 +252,18 @@ def print_json(obj: Any) -> None:
 
 
 def console(stderr: bool = False):
+    """A rich console on stdout (or stderr). Piped or redirected (not a terminal), lines are
+    not wrapped at 80 columns: a summary's line stays one line for grep and friends."""
     from rich.console import Console
 
-    return Console(stderr=stderr, highlight=False)
+    stream = sys.stderr if stderr else sys.stdout
+    try:
+        tty = stream.isatty()
+    except (AttributeError, ValueError):
+        tty = False
+    if tty or os.environ.get("COLUMNS"):
+        return Console(stderr=stderr, highlight=False)
+    return Console(stderr=stderr, highlight=False, width=100_000, soft_wrap=True)
 
 
 def show_progress() -> bool:

@@ -27,7 +27,7 @@ Formats (local frames have their origin at the first exported sample):
 
   csv: a directory; uuvgen's NED/FRD frames, degrees, seconds
 
-  psins: a .mat file; ENU, right-forward-up body, [pitch roll yaw] 3-1-2
+  psins: a .mat file; ENU, right-forward-up body, \\[pitch roll yaw] 3-1-2
 
   euroc: a directory; local ENU tangent plane, forward-left-up body, ns
 

@@ -32,6 +32,9 @@ def register(app: typer.Typer) -> None:
         artefact: Path = typer.Argument(..., help="A uuvgen artefact (.h5)."),
         as_json: bool = typer.Option(False, "--json", help="Print the description as JSON."),
         full: bool = typer.Option(False, "--full", help="With --json: include the input texts."),
+        quiet: bool = typer.Option(False, "-q", "--quiet",
+                                   help="Print nothing: the exit status says whether the file "
+                                        "is a valid artefact (0) or not (3)."),
     ) -> None:
         from uuvgen.errors import ArtefactError
         from uuvgen.io.info import describe
@@ -39,12 +42,13 @@ def register(app: typer.Typer) -> None:
         d = describe(artefact, full=full)
         if as_json:
             print_json(d)
-        else:
+        elif not quiet:
             _print(d)
         if d["problems"]:  # described above; the exit code says the file is unusable
             n = len(d["problems"])
             raise ArtefactError(f"{artefact}: not a valid {d.get('kind')} artefact: "
-                                f"{d['problems'][0]}" + (f" (and {n - 1} more, listed above)"
+                                f"{d['problems'][0]}" + (f" (and {n - 1} more, "
+                                                         f"{'uuvgen info lists them' if quiet else 'listed above'})"
                                                          if n > 1 else ""))
 
 

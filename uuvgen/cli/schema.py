@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import typer
 
 from uuvgen.cli.common import guarded, print_json
@@ -16,10 +18,19 @@ MODELS = {"mission": ("uuvgen.config.mission", "Mission"),
 def register(app: typer.Typer) -> None:
     @app.command("schema", no_args_is_help=True)
     @guarded
-    def schema_cmd(kind: str = typer.Argument(..., help="mission, vehicle, imu or thresholds")) -> None:
+    def schema_cmd(
+        kind: str = typer.Argument(..., metavar="KIND", help="mission, vehicle, imu or thresholds"),
+        output: Path | None = typer.Option(None, "-o", "--output",
+                                           help="Write the schema to this file (default: stdout)."),
+        force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
+    ) -> None:
         """Print the JSON Schema of a mission, vehicle, IMU or thresholds file.
 
-        Example: uuvgen schema mission > mission.schema.json
+        Examples:
+
+          uuvgen schema mission > mission.schema.json
+
+          uuvgen schema vehicle -o vehicle.schema.json
 
         Guide: docs/guide/schema.md (the manual's "schema" page; make docs builds it).
         """
@@ -31,4 +42,13 @@ def register(app: typer.Typer) -> None:
             raise UsageError(f"schema: unknown kind {kind!r}; expected one of {', '.join(KINDS)}")
         module, name = MODELS[kind]
         model = getattr(importlib.import_module(module), name)
-        print_json(model.model_json_schema())
+        if output is None:
+            print_json(model.model_json_schema())
+            return
+        import json
+
+        from uuvgen.io.publish import check_target, published_file
+
+        check_target(output, force)
+        with published_file(output, force=force) as tmp:
+            tmp.write_text(json.dumps(model.model_json_schema(), indent=2) + "\n", encoding="utf-8")
