@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: install run test test-slow bench lint figures docs clean
+.PHONY: install run test test-slow test-consumers test-wheel bench lint figures docs clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +22,17 @@ test: $(STAMP)
 
 test-slow: $(STAMP)
 	$(PY) -m pytest -q -n 2 -m slow
+
+# Each export loaded in its real consumer (evo, rosbags, pandas, gnss-ins-sim, Octave + PSINS);
+# a consumer that is not installed is skipped with the reason and the install line
+# (docs/guide/export.md#checked-in-the-consumers). Also part of `make test`.
+test-consumers: $(STAMP)
+	$(PY) -m pytest -q -rs -m consumer tests/test_consumers.py
+
+# The wheel in a fresh venv, its dependencies installed from the index as a user's pip would
+# (`make test` runs the same test with the dependencies shared, no index needed).
+test-wheel: $(STAMP)
+	UUVGEN_WHEEL_DEPS=1 $(PY) -m pytest -q -rs tests/test_packaging.py
 
 bench: $(STAMP)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
