@@ -1,4 +1,5 @@
-"""``uuvgen export``: a ``trajectory`` artefact -> CSV, PSINS .mat, EuRoC, TUM or a ROS 2 bag."""
+"""``uuvgen export``: a ``trajectory`` artefact -> CSV, PSINS .mat, EuRoC, TUM, a ROS 2 bag or
+gnss-ins-sim's logged data."""
 
 from __future__ import annotations
 
@@ -23,6 +24,8 @@ Examples:
 
   uuvgen export run.h5 --format rosbag -o run_bag         # needs the rosbags library
 
+  uuvgen export run.h5 --format gnss-ins-sim -o run_gis   # gnss-ins-sim logged data
+
 Formats (local frames have their origin at the first exported sample):
 
   csv: a directory; uuvgen's NED/FRD frames, degrees, seconds
@@ -34,6 +37,8 @@ Formats (local frames have their origin at the first exported sample):
   tum: a file; local ENU/FLU, or with --frame ned NED/FRD
 
   rosbag: a directory; map/base_link (ENU/FLU), or with --frame ned map_ned/base_link_frd
+
+  gnss-ins-sim: a directory; one CSV per quantity (time.csv, ref_pos.csv, gyro-0.csv, ...), NED/FRD, degrees
 
 --from/--to are seconds on the artefact's time axis (a number, or with units: "2 min");
 they cut the window, the stamps stay on the artefact's axis. tum, euroc and rosbag are
@@ -49,9 +54,9 @@ def register(app: typer.Typer) -> None:
     @guarded
     def export_cmd(
         run: Path = typer.Argument(..., help="A trajectory artefact (.h5)."),
-        fmt: str = typer.Option(..., "-f", "--format", help="csv, psins, euroc, tum or rosbag."),
+        fmt: str = typer.Option(..., "-f", "--format", help="csv, psins, euroc, tum, rosbag or gnss-ins-sim."),
         output: Path = typer.Option(..., "-o", "--output",
-                                    help="Output file (psins, tum) or directory (csv, euroc, rosbag)."),
+                                    help="Output file (psins, tum) or directory (csv, euroc, rosbag, gnss-ins-sim)."),
         frame: str | None = typer.Option(None, "--frame",
                                          help="tum, rosbag: enu (default) or ned."),
         t_from: str | None = typer.Option(None, "--from", help="Window start, s."),

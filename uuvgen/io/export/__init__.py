@@ -4,20 +4,22 @@ One module per format, each a ``write(traj, path, *, frame, source, progress) ->
 ``read(path) -> Trajectory`` pair that owns its format's quirks (frames, column order, time
 unit) and states its layout literally in its docstring:
 
-=========== ========= ============================================================= =======
-format      layout    what                                                          frames
-=========== ========= ============================================================= =======
-``csv``     directory ``truth.csv``, ``imu.csv``, ``commands.csv``; units in the     ned
-                      headers (``roll (deg)``), degrees, seconds; uuvgen's NED/FRD
-``psins``   file      ``.mat`` with ``avp`` (N x 10) and ``imu`` (M x 7) in PSINS's   enu
-                      ENU / right-forward-up / 3-1-2 conventions
-``euroc``   directory ``mav0/imu0/data.csv`` (ns), ``mav0/state_groundtruth_          enu
-                      estimate0/data.csv``: local tangent-plane ENU, FLU body
-``tum``     file      ``timestamp tx ty tz qx qy qz qw``, local ENU (FLU body) or   enu, ned
-                      NED (FRD body), for evo
-``rosbag``  directory a ROS 2 bag: ``sensor_msgs/Imu`` and ``nav_msgs/Odometry``,     enu, ned
-                      REP-103/105/145 (``map``/``base_link``, or ``_ned``/``_frd``)
-=========== ========= ============================================================= =======
+================ ========= ============================================================= =======
+format           layout    what                                                          frames
+================ ========= ============================================================= =======
+``csv``          directory ``truth.csv``, ``imu.csv``, ``commands.csv``; units in the     ned
+                           headers (``roll (deg)``), degrees, seconds; uuvgen's NED/FRD
+``psins``        file      ``.mat`` with ``avp`` (N x 10) and ``imu`` (M x 7) in PSINS's   enu
+                           ENU / right-forward-up / 3-1-2 conventions
+``euroc``        directory ``mav0/imu0/data.csv`` (ns), ``mav0/state_groundtruth_          enu
+                           estimate0/data.csv``: local tangent-plane ENU, FLU body
+``tum``          file      ``timestamp tx ty tz qx qy qz qw``, local ENU (FLU body) or   enu, ned
+                           NED (FRD body), for evo
+``rosbag``       directory a ROS 2 bag: ``sensor_msgs/Imu`` and ``nav_msgs/Odometry``,     enu, ned
+                           REP-103/105/145 (``map``/``base_link``, or ``_ned``/``_frd``)
+``gnss-ins-sim`` directory gnss-ins-sim's logged data: ``time.csv``, ``ref_pos.csv``, ...,   ned
+                           ``gyro-0.csv``, ``accel-0.csv``, ``ini.txt`` (NED, FRD, deg)
+================ ========= ============================================================= =======
 
 :func:`export` windows the trajectory (``t_from``/``t_to``, :meth:`uuvgen.data.Trajectory.window`),
 checks the output, and writes
@@ -78,6 +80,8 @@ FORMATS: dict[str, ExportFormat] = {
                      "TUM trajectory (timestamp tx ty tz qx qy qz qw), local ENU or NED"),
         ExportFormat("rosbag", "uuvgen.io.export.rosbag", "directory", ("enu", "ned"), None,
                      "ros", "ROS 2 bag: sensor_msgs/Imu + nav_msgs/Odometry (rosbags)"),
+        ExportFormat("gnss-ins-sim", "uuvgen.io.export.gnss_ins_sim", "directory", ("ned",),
+                     None, None, "gnss-ins-sim logged data: one CSV per quantity, NED/FRD"),
     )
 }
 
