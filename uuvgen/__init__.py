@@ -24,3 +24,12 @@ Time
 """
 
 __version__ = "0.1.0"
+
+
+def open(path):  # noqa: A001 - ``uuvgen.open("run.h5")``, as ``h5py.File`` / ``xr.open_dataset``
+    """Open any uuvgen artefact for analysis: ``uuvgen.open("run.h5").to_pandas()`` (a
+    time-indexed DataFrame, units in the column names) or ``.to_xarray()`` (an
+    ``xarray.Dataset`` with the HDF5's units); :mod:`uuvgen.io.open`."""
+    from uuvgen.io.open import open as _open
+
+    return _open(path)
