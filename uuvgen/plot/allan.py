@@ -26,11 +26,11 @@ from pathlib import Path
 import numpy as np
 
 from uuvgen.errors import InputError
+from uuvgen.plot.style import AXES3 as AXIS_COLOURS
 from uuvgen.units import RAD2DEG
 
 DEG_H = RAD2DEG * 3600.0     # rad/s -> deg/h
 UG = 1.0 / 9.80665e-6              # m/s^2 -> micro standard gravity
-AXIS_COLOURS = ("tab:blue", "tab:orange", "tab:green")
 
 
 def octave_taus(n: int, per_decade: int = 8) -> np.ndarray:
@@ -138,15 +138,16 @@ def plot_allan(traj, path: str | os.PathLike, *, spec=None, title: str | None = 
                                   alpha=0.85, label=label if j == 0 else None)
             ax.set_xlabel("averaging time tau (s)")
             ax.set_ylabel(f"Allan deviation ({unit})")
-            ax.set_title(f"{name} errors")
+            ax.set_title(f"({'a' if name == 'gyroscope' else 'b'}) {name} errors")
             ax.grid(which="both", alpha=0.3)
             ax.legend(fontsize=7)
         spec_name = None if spec is None else (spec.name or "IMU spec")
         caption = "Allan deviation of the IMU errors" + (f" vs {spec_name}" if spec_name else
                                                          " (no IMU spec in the artefact)")
         fig.suptitle(caption if title is None else f"{title}: {caption}")
-        p = Path(path)
-        fig.savefig(p, format=fmt or (p.suffix.lstrip(".") or "png"), dpi=dpi)
+        from uuvgen.plot import style
+
+        p = style.save(fig, path, fmt, dpi)
     finally:
         plt.close(fig)
     return p

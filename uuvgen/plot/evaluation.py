@@ -4,13 +4,17 @@ Table 4 thresholds shaded.
 With the reference and candidate trajectories at hand (found from the artefact's
 ``reference`` and ``candidate_files`` attributes, or given), the figure has
 
-- (a) attitude: heading, roll, pitch of the reference, the band reference +- threshold
-  shaded, each candidate on top;
+- (a) attitude: the heading error (candidate - reference, wrapped to +-180 deg) with the
+  band +- threshold around the reference's 0, then roll and pitch of the reference with the
+  band reference +- threshold shaded and each candidate on it;
 - (b) velocity: speed (norm of the NED velocity) likewise;
-- (c) position: depth with its band, the horizontal distance of each candidate from the
-  reference with the band [0, threshold], and the plan view (north, east from the
-  reference's first sample);
-- (d) the 3-D paths.
+- (c) position: depth with its band, and the horizontal distance of each candidate from
+  the reference with the band [0, threshold];
+- (d) the plan view (north, east from the reference's first sample);
+- (e) the 3-D paths.
+
+Colours and order are fixed (``uuvgen.plot.style``): reference black, LAAV blue, PSINS
+vermillion; one legend for the figure, above the panels.
 
 Without them (files moved), the ``errors`` figure: every stored per-sample error against
 time with its band +- threshold ([0, threshold] for the horizontal distance). Both read the
@@ -27,10 +31,10 @@ from pathlib import Path
 import numpy as np
 
 from uuvgen.errors import InputError
+from uuvgen.plot import style
 from uuvgen.plot.trajectory import local_north_east, thin
 
-CANDIDATE_COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:brown", "tab:olive")
-BAND = dict(color="0.82", alpha=0.8, lw=0)
+BAND = style.BAND
 _ANGLE = {"heading", "roll", "pitch", "roll_rate", "pitch_rate", "yaw_rate"}
 _LABEL = {"heading": "heading", "roll": "roll", "pitch": "pitch", "velocity": "speed",
           "horizontal": "horizontal distance", "depth": "depth", "roll_rate": "roll rate p",
@@ -85,40 +89,55 @@ def _band(ax, t, centre, thr, label=True):
                     **BAND)
 
 
+def _wrap180(x):
+    return np.mod(np.asarray(x, float) + 180.0, 360.0) - 180.0
+
+
+def _broken(t, y, jump=180.0):
+    """(t, y) with NaN inserted where y jumps by more than ``jump`` (a wrap): no line is
+    drawn across it."""
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    cut = np.flatnonzero(np.abs(np.diff(y)) > jump) + 1
+    return np.insert(t, cut, np.nan), np.insert(y, cut, np.nan)
+
+
 def draw_comparison(fig, ev: dict, ref, cands) -> None:
-    """Figure 11 with trajectories: (a) attitude, (b) speed, (c) depth, horizontal distance
-    and plan view, (d) 3-D paths; the reference with its threshold band, the candidates on top."""
+    """Figure 11 with trajectories: (a) heading error, roll, pitch, (b) speed, (c) depth and
+    horizontal distance, (d) plan view, (e) 3-D paths; the reference with its threshold
+    band, the candidates on it; one figure legend above the panels."""
     t = np.asarray(ev["t"], float)
     names, thr = ev["names"], ev["thresholds"]
     r = _aligned(t, [ref])[0]
     cs = _aligned(t, cands)
     grid = fig.add_gridspec(4, 2, height_ratios=[1, 1, 1, 1.8])
-    colours = [CANDIDATE_COLOURS[i % len(CANDIDATE_COLOURS)] for i in range(len(cs))]
-    axes = {}
+    looks = style.candidate_style(names)
+    axes: dict = {}
     for row, key in enumerate(("heading", "roll", "pitch")):
-        axes[key] = fig.add_subplot(grid[row, 0])
+        axes[key] = fig.add_subplot(grid[row, 0], sharex=axes.get("heading"))
     for row, key in enumerate(("velocity", "depth", "horizontal")):
         axes[key] = fig.add_subplot(grid[row, 1], sharex=axes["heading"])
-    _draw_series(axes, t, r, cs, names, colours, thr)
+    _draw_series(axes, t, r, cs, names, looks, thr)
     axes["depth"].invert_yaxis()
     _draw_horizontal(axes["horizontal"], t, ev["errors"].get("horizontal"), thr["horizontal"],
-                     names, colours)
-    axes["heading"].set_title("(a) attitude")
+                     names, looks)
+    axes["heading"].set_title("(a) attitude: heading error, roll, pitch")
     axes["velocity"].set_title("(b) velocity")
     axes["depth"].set_title("(c) position: depth and horizontal distance")
-    axes["heading"].legend(fontsize=7, loc="best")
     for key in ("pitch", "horizontal"):
         axes[key].set_xlabel("time (s)")
+    for key in ("heading", "roll", "velocity", "depth"):
+        axes[key].tick_params(labelbottom=False)
     _draw_paths(fig.add_subplot(grid[3, 0]), fig.add_subplot(grid[3, 1], projection="3d"),
-                r, cs, names, colours)
+                r, cs, names, looks)
+    handles, labels = axes["heading"].get_legend_handles_labels()
+    style.figure_legend(fig, handles, labels)
 
 
 def _series(a, key: str):
-    """The drawn series of a resampled navigation ``a``: heading unwrapped, roll and pitch
-    in degrees, speed (norm of vel_n), depth."""
+    """The drawn series of a resampled navigation ``a``: heading in [0, 360), roll and
+    pitch in degrees, speed (norm of vel_n), depth."""
     if key == "heading":
-        h = np.degrees(np.unwrap(a.att[:, 2]))
-        return h
+        return np.mod(np.degrees(a.att[:, 2]), 360.0)
     if key == "roll":
         return np.degrees(a.att[:, 0])
     if key == "pitch":
@@ -130,37 +149,43 @@ def _series(a, key: str):
     raise KeyError(key)
 
 
-def _draw_series(axes: dict, t, r, cs, names, colours, thr: dict) -> None:
-    """Heading, roll, pitch, speed and depth: the reference with its band, each candidate
-    (its heading shifted by whole turns to sit on the reference's)."""
+def _draw_series(axes: dict, t, r, cs, names, looks, thr: dict) -> None:
+    """Heading error, roll, pitch, speed and depth: the reference (black; 0 for the heading
+    error) with its band, each candidate on it (legend order: reference, LAAV, PSINS)."""
     ref_h = _series(r, "heading")
+    order = style.legend_order(names)
     for key in ("heading", "roll", "pitch", "velocity", "depth"):
         ax = axes[key]
-        y = _series(r, key)
+        y = np.zeros_like(t) if key == "heading" else _series(r, key)
         band = _display(key, thr[key])
+        ax.plot(*thin(t, y), color=style.REFERENCE, lw=0.9, zorder=style.REFERENCE_Z,
+                label="reference" if key == "heading" else None)
+        for i in order:
+            yc = _series(cs[i], key)
+            if key == "heading":  # the heading error, wrapped: the band is what is scored
+                yc = _wrap180(yc - ref_h)
+            tt, yy = thin(t, yc)
+            if key == "heading":
+                tt, yy = _broken(tt, yy)
+            ax.plot(tt, yy, lw=1.0, label=names[i] if key == "heading" else None, **looks[i])
         _band(ax, t, y, band, label=key == "heading")
-        ax.plot(*thin(t, y), color="k", lw=1.0, label="reference" if key == "heading" else None)
-        for c, name, colour in zip(cs, names, colours, strict=True):
-            yc = _series(c, key)
-            if key == "heading":  # unwrapped, shifted by whole turns to sit on the reference
-                yc = yc + 360.0 * np.round(np.mean(ref_h - yc) / 360.0)
-            ax.plot(*thin(t, yc), color=colour, lw=0.9, label=name if key == "heading" else None)
-        ax.set_ylabel(f"{_LABEL[key]} ({_UNIT[key]})")
+        label = "heading error" if key == "heading" else _LABEL[key]
+        ax.set_ylabel(f"{label} ({_UNIT[key]})")
         ax.grid(alpha=0.3)
 
 
-def _draw_horizontal(ax, t, err, thr: float, names, colours) -> None:
+def _draw_horizontal(ax, t, err, thr: float, names, looks) -> None:
     """The stored horizontal distance of each candidate (``err``: (N, candidates), or None)
     over the band [0, threshold]."""
-    ax.fill_between(t, 0, thr, label="threshold", **BAND)
-    for j, (name, colour) in enumerate(zip(names, colours, strict=True)):
+    ax.fill_between(t, 0, thr, **BAND)
+    for j in style.legend_order(names):
         if err is not None:
-            ax.plot(*thin(t, err[:, j]), color=colour, lw=0.9, label=name)
+            ax.plot(*thin(t, err[:, j]), lw=1.0, **looks[j])
     ax.set_ylabel("horizontal distance (m)")
     ax.grid(alpha=0.3)
 
 
-def _draw_paths(ax_p, ax_3, r, cs, names, colours) -> None:
+def _draw_paths(ax_p, ax_3, r, cs, names, looks) -> None:
     """The plan view (``ax_p``) and the 3-D paths (``ax_3``), north/east from the
     reference's first scored sample."""
     lat0, lon0 = r.lat[:1], r.lon[:1]
@@ -170,24 +195,30 @@ def _draw_paths(ax_p, ax_3, r, cs, names, colours) -> None:
         return n[1:], e[1:]
 
     n, e = ne(r)
-    ax_p.plot(*thin(e, n), color="k", lw=1.2, label="reference")
-    ax_3.plot(*thin(e, n), thin(e, r.depth)[1], color="k", lw=1.2, label="reference")
-    for c, name, colour in zip(cs, names, colours, strict=True):
-        nc, ec = ne(c)
-        ax_p.plot(*thin(ec, nc), color=colour, lw=1.0, label=name)
-        ax_3.plot(*thin(ec, nc), thin(ec, c.depth)[1], color=colour, lw=1.0, label=name)
+    ref_look = {"color": style.REFERENCE, "zorder": style.REFERENCE_Z}
+    ax_p.plot(*thin(e, n), lw=1.0, **ref_look)
+    ax_3.plot(*thin(e, n), thin(e, r.depth)[1], lw=1.0, **ref_look)
+    for i in style.legend_order(names):
+        nc, ec = ne(cs[i])
+        ax_p.plot(*thin(ec, nc), lw=1.0, **looks[i])
+        ax_3.plot(*thin(ec, nc), thin(ec, cs[i].depth)[1], lw=1.0, **looks[i])
     ax_p.set_xlabel("east (m)")
     ax_p.set_ylabel("north (m)")
     ax_p.set_aspect("equal", adjustable="datalim")
     ax_p.grid(alpha=0.3)
-    ax_p.set_title("(c) position, plan view")
-    ax_p.legend(fontsize=7)
-    ax_3.set_xlabel("east (m)")
-    ax_3.set_ylabel("north (m)")
-    ax_3.set_zlabel("depth (m)")
-    ax_3.invert_zaxis()
-    ax_3.set_box_aspect(None, zoom=0.85)
-    ax_3.set_title("(d) 3-D trajectory")
+    ax_p.set_title("(d) position, plan view")
+    label_3d(ax_3)
+    ax_3.set_title("(e) 3-D trajectory")
+
+
+def label_3d(ax) -> None:
+    """East, north and depth labels on a 3-D axes, clear of the tick labels."""
+    ax.set_xlabel("east (m)", labelpad=10)
+    ax.set_ylabel("north (m)", labelpad=14)
+    ax.set_zlabel("depth (m)", labelpad=10)
+    ax.tick_params(axis="y", pad=4)
+    ax.invert_zaxis()
+    ax.set_box_aspect(None, zoom=0.8)
 
 
 def draw_errors(fig, ev: dict) -> None:
@@ -198,28 +229,28 @@ def draw_errors(fig, ev: dict) -> None:
     ncol = 2
     nrow = int(np.ceil(len(keys) / ncol))
     axes = np.atleast_1d(fig.subplots(nrow, ncol, sharex=True, squeeze=False)).ravel()
-    for ax, key in zip(axes, keys, strict=False):
+    looks = style.candidate_style(names)
+    for n, (ax, key) in enumerate(zip(axes, keys, strict=False)):
+        ax.set_title(f"({chr(ord('a') + n)}) {_LABEL[key]}", loc="left", fontsize=9)
         e = _display(key, ev["errors"][key])
         band = _display(key, thr[key])
         lo = 0.0 if key == "horizontal" else -band
         ax.fill_between(t, lo, band, label="threshold", **BAND)
-        for j, name in enumerate(names):
+        for j in style.legend_order(names):
             tt, yy = thin(t, e[:, j])
             if key == "heading":  # wrapped to +-180 deg: no line across a wrap
-                yy = yy.copy()
-                jump = np.r_[False, np.abs(np.diff(yy)) > 180.0]
-                tt, yy = np.insert(tt, np.flatnonzero(jump), np.nan), \
-                    np.insert(yy, np.flatnonzero(jump), np.nan)
-            ax.plot(tt, yy, color=CANDIDATE_COLOURS[j % len(CANDIDATE_COLOURS)], lw=0.8,
-                    label=name)
-        ax.axhline(0, color="k", lw=0.5)
+                tt, yy = _broken(tt, yy)
+            ax.plot(tt, yy, lw=0.9, label=names[j], **looks[j])
+        ax.axhline(0, color=style.REFERENCE, lw=0.6, zorder=style.REFERENCE_Z)
         ax.set_ylabel(f"{_LABEL[key]} error ({_UNIT[key]})")
         ax.grid(alpha=0.3)
     for ax in axes[len(keys):]:
         ax.set_visible(False)
-    axes[0].legend(fontsize=7)
+    handles, labels = axes[0].get_legend_handles_labels()
+    style.figure_legend(fig, handles, labels)
     for ax in axes[max(0, len(keys) - ncol):len(keys)]:
         ax.set_xlabel("time (s)")
+        ax.tick_params(labelbottom=True)
 
 
 def plot_evaluation(path: str | os.PathLike, out: str | os.PathLike, *, kind: str = "evaluation",
@@ -255,8 +286,7 @@ def plot_evaluation(path: str | os.PathLike, out: str | os.PathLike, *, kind: st
         else:
             draw_errors(fig, ev)
         fig.suptitle(caption if title is None else f"{title}: {caption}")
-        p = Path(out)
-        fig.savefig(p, format=fmt or (p.suffix.lstrip(".") or "png"), dpi=dpi)
+        p = style.save(fig, out, fmt, dpi)
     finally:
         plt.close(fig)
     return p, drawn

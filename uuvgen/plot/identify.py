@@ -13,11 +13,15 @@ from typing import Any
 
 import numpy as np
 
+from uuvgen.plot import style
 from uuvgen.units import RAD2DEG
 
 _DEG = RAD2DEG
 PANELS = (("speed", "surge speed", "m/s", 1.0), ("yaw", "yaw (heading) rate", "deg/s", _DEG),
           ("roll", "roll", "deg", _DEG), ("pitch", "pitch", "deg", _DEG))
+
+
+_SHORT = {"speed": "speed", "yaw": "yaw rate", "roll": "roll", "pitch": "pitch"}
 
 
 def plot_fits(fits: dict[str, dict[str, Any]], path: str | os.PathLike, *,
@@ -41,28 +45,35 @@ def plot_fits(fits: dict[str, dict[str, Any]], path: str | os.PathLike, *,
         y = np.asarray(rec["measured"], float) * scale
         m = np.asarray(rec["model"], float) * scale
         unit_of = np.asarray(rec["unit"], int)
-        ax.plot(t, y, color="0.55", lw=1.6, label="trial")
+        ax.plot(t, y, color="0.45", lw=1.6, label="trial")
         cuts = np.flatnonzero(np.diff(unit_of)) + 1
         first = True
         for a, b in zip(np.r_[0, cuts], np.r_[cuts, len(t)], strict=True):
-            ax.plot(t[a:b], m[a:b], color="tab:blue", lw=0.9, label="model" if first else None)
+            ax.plot(t[a:b], m[a:b], color=style.BLUE, lw=0.9, label="model" if first else None)
             first = False
         for s in np.asarray(rec["units"]["start_s"], float)[1:]:
             ax.axvline(s, color="k", lw=0.3, alpha=0.25)
         text = f"{label} ({unit})"
         if rmse and ch in rmse and np.isfinite(rmse[ch]):
             text += f"   RMSE {rmse[ch] * scale:.3g} {unit}"
-        ax.set_ylabel(unit)
+        ax.set_ylabel(f"{_SHORT[ch]} ({unit})")
         ax.set_title(text, loc="left", fontsize=9)
         ax.grid(alpha=0.3)
-    axes[0, 0].legend(loc="upper right", fontsize=8)
+    for n, ax in enumerate(axes[:, 0]):
+        ax.set_title(f"({chr(ord('a') + n)}) " + ax.get_title(loc="left"), loc="left",
+                     fontsize=9)
     axes[-1, 0].set_xlabel("time (s)")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    from matplotlib.lines import Line2D
+
+    style.figure_legend(fig, handles + [Line2D([], [], color="k", lw=0.3, alpha=0.4)],
+                        labels + ["unit onset"])
     if title:
         fig.suptitle(title, fontsize=10)
-    out = Path(path)
-    fig.savefig(out, format=fmt or (out.suffix.lstrip(".") or "png"), dpi=dpi)
-    plt.close(fig)
-    return out
+    try:
+        return style.save(fig, path, fmt, dpi)
+    finally:
+        plt.close(fig)
 
 
 def plot_artefact(path: str | os.PathLike, out: str | os.PathLike, *, fmt: str | None = None,

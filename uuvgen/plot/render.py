@@ -102,7 +102,7 @@ def _plot_segments(path: Path, out: Path, fmt: str, dpi: int, title: str | None,
         raise InputError(f"the segments' trial {name!r} is not found; give the trial file "
                          "(trial)")
     signals = segment_signals(segs, read_trajectory(src))
-    return plot_segments(segs, signals, out, title=title or str(name), fmt=fmt, dpi=dpi)
+    return plot_segments(segs, signals, out, title=title or Path(str(name)).stem, fmt=fmt, dpi=dpi)
 
 
 def render(path: str | os.PathLike, out: str | os.PathLike, kind: str | None = None, *,

@@ -11,10 +11,13 @@ from pathlib import Path
 
 import numpy as np
 
+from uuvgen.plot import style
+
+# colour-blind safe (Okabe-Ito); port red-ish and starboard green as at sea
 COLOURS = {
-    "constant": "tab:gray", "accelerating": "tab:green", "decelerating": "tab:red",
-    "straight": "tab:gray", "turn_port": "tab:red", "turn_starboard": "tab:green",
-    "level": "tab:gray", "dive": "tab:blue", "climb": "tab:orange",
+    "constant": "0.55", "accelerating": style.GREEN, "decelerating": style.VERMILLION,
+    "straight": "0.55", "turn_port": style.VERMILLION, "turn_starboard": style.GREEN,
+    "level": "0.55", "dive": style.BLUE, "climb": style.ORANGE,
 }
 
 
@@ -60,7 +63,7 @@ def plot_segments(segments, signals: dict, path: str | os.PathLike, *, title: st
         ax_v.axvline(cp, color="k", lw=0.6, ls="--", alpha=0.7)
     ax_v.set_xlabel("time (s)")
     ax_v.set_ylabel("speed (m/s)")
-    ax_v.set_title("Speed segmentation (GPR change points dashed)")
+    ax_v.set_title("(a) speed segmentation (GPR change points dashed)")
     ax_v.legend(handles=[Line2D([], [], color=COLOURS[k], label=k)
                          for k in ("constant", "accelerating", "decelerating")]
                 + [Line2D([], [], color="k", ls="--", label="change point")],
@@ -68,25 +71,26 @@ def plot_segments(segments, signals: dict, path: str | os.PathLike, *, title: st
 
     for s, sl in _grid_slices(t, segments.horizontal):
         ax_h.plot(east[sl], north[sl], color=COLOURS[s.label], lw=1.2)
-    ax_h.plot(east[:1], north[:1], "ko", ms=4)
+    ax_h.plot(east[:1], north[:1], "ko", ms=4, zorder=5)
     ax_h.set_xlabel("east (m)")
     ax_h.set_ylabel("north (m)")
     ax_h.set_aspect("equal", adjustable="datalim")
-    ax_h.set_title("(a) horizontal plane")
+    ax_h.set_title("(b) horizontal plane")
     ax_h.legend(handles=[Line2D([], [], color=COLOURS[k], label=k.replace("_", " "))
-                         for k in ("straight", "turn_port", "turn_starboard")], fontsize=8)
+                         for k in ("straight", "turn_port", "turn_starboard")]
+                + [Line2D([], [], color="k", marker="o", ms=4, ls="", label="start")],
+                fontsize=8, loc="best")
 
     for s, sl in _grid_slices(t, segments.vertical):
         ax_z.plot(run[sl], depth[sl], color=COLOURS[s.label], lw=1.2)
     ax_z.invert_yaxis()
     ax_z.set_xlabel("distance run (m)")
     ax_z.set_ylabel("depth (m)")
-    ax_z.set_title("(b) vertical plane")
+    ax_z.set_title("(c) vertical plane")
     ax_z.legend(handles=[Line2D([], [], color=COLOURS[k], label=k)
                          for k in ("level", "dive", "climb")], fontsize=8)
-    if title:
-        fig.suptitle(title)
-    p = Path(path)
-    fig.savefig(p, format=fmt or (p.suffix.lstrip(".") or "png"), dpi=dpi)
-    plt.close(fig)
-    return p
+    fig.suptitle("Figures 4 and 5. Motion segments" + (f" of {title}" if title else ""))
+    try:
+        return style.save(fig, path, fmt, dpi)
+    finally:
+        plt.close(fig)

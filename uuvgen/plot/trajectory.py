@@ -3,8 +3,8 @@
 - Figure 8, ``imu``: simulated inertial sensor outputs, (a) accelerometer (m/s^2) and
   (b) gyroscope (deg/s), one panel per body axis (x forward, y starboard, z down); the
   measured output in colour, the error-free output in a thin black line over it.
-- Figure 9, ``avp``: (a) attitude (roll, pitch, heading, deg) and (b) velocity (north, east,
-  down, m/s).
+- Figure 9, ``avp``: (a) attitude (roll, pitch, deg; heading in [0, 360) deg, the stored
+  convention, drawn without a line across a wrap) and (b) velocity (north, east, down, m/s).
 - Figure 10, ``position``: (a) latitude, longitude (deg) and depth (m) against time and
   (b) the 3-D path (east and north from the start, m; depth, m, down).
 - ``all``: the three, one above the other, in one image.
@@ -22,9 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from uuvgen.errors import InputError
+from uuvgen.plot import style
 
 MAX_POINTS = 8000
-AXIS_COLOURS = ("tab:blue", "tab:orange", "tab:green")
+AXIS_COLOURS = style.AXES3
 KINDS = ("all", "imu", "avp", "position")
 
 
@@ -88,9 +89,13 @@ def draw_imu(fig, traj) -> None:
             ax.grid(alpha=0.3)
             if j == 0:
                 ax.set_title(f"({'ab'[col]}) {label} outputs")
-                ax.legend(loc="upper right", fontsize=7)
     for ax in axes[-1]:
         ax.set_xlabel("time (s)")
+    from matplotlib.lines import Line2D
+
+    style.figure_legend(fig, [Line2D([], [], color=c, lw=0.8) for c in AXIS_COLOURS]
+                        + [Line2D([], [], color="k", lw=0.5)],
+                        ["measured x", "measured y", "measured z", "error-free"])
 
 
 def draw_avp(fig, traj) -> None:
@@ -98,12 +103,18 @@ def draw_avp(fig, traj) -> None:
     nav = traj.nav
     axes = fig.subplots(3, 2, sharex=True, squeeze=False)
     att = np.degrees(nav.att)
-    att[:, 2] = np.degrees(np.unwrap(nav.att[:, 2]))
+    att[:, 2] = np.mod(att[:, 2], 360.0)
     for j, (name, colour) in enumerate(zip(("roll", "pitch", "heading"), AXIS_COLOURS,
                                            strict=True)):
         ax = axes[j, 0]
-        ax.plot(*thin(nav.t, att[:, j]), color=colour, lw=1.0)
-        ax.set_ylabel(f"{name} (deg)")
+        tt, yy = thin(nav.t, att[:, j])
+        if name == "heading":  # [0, 360): no line across a wrap
+            cut = np.flatnonzero(np.abs(np.diff(yy)) > 180.0) + 1
+            tt, yy = np.insert(tt.astype(float), cut, np.nan), np.insert(yy, cut, np.nan)
+            ax.set_ylim(0, 360)
+            ax.set_yticks([0, 90, 180, 270, 360])
+        ax.plot(tt, yy, color=colour, lw=1.0)
+        ax.set_ylabel("heading (deg, 0-360)" if name == "heading" else f"{name} (deg)")
         ax.grid(alpha=0.3)
     for j, (name, colour) in enumerate(zip(("north", "east", "down"), AXIS_COLOURS,
                                            strict=True)):
@@ -141,16 +152,16 @@ def draw_position(fig, traj) -> None:
     ax3 = fig.add_subplot(grid[:, 1], projection="3d")
     e, n = thin(east, north)
     _, d = thin(east, nav.depth)
-    ax3.plot(e, n, d, color="tab:purple", lw=1.2)
-    ax3.scatter([east[0]], [north[0]], [nav.depth[0]], color="tab:green", s=20, label="start")
-    ax3.scatter([east[-1]], [north[-1]], [nav.depth[-1]], color="tab:red", s=20, label="end")
-    ax3.set_xlabel("east (m)")
-    ax3.set_ylabel("north (m)")
-    ax3.set_zlabel("depth (m)")
-    ax3.invert_zaxis()
-    ax3.set_box_aspect(None, zoom=0.85)  # room for the axis labels
-    ax3.legend(fontsize=7, loc="upper left")
+    path = ax3.plot(e, n, d, color=style.REFERENCE, lw=1.1)[0]
+    start = ax3.scatter([east[0]], [north[0]], [nav.depth[0]], color=style.GREEN, s=24,
+                        depthshade=False)
+    end = ax3.scatter([east[-1]], [north[-1]], [nav.depth[-1]], color=style.VERMILLION, s=24,
+                      marker="s", depthshade=False)
+    from uuvgen.plot.evaluation import label_3d
+
+    label_3d(ax3)
     ax3.set_title("(b) 3-D trajectory")
+    style.figure_legend(fig, [path, start, end], ["path", "start", "end"])
 
 
 _DRAW = {"imu": (draw_imu, "Figure 8. Simulated outputs of inertial sensors"),
@@ -183,8 +194,7 @@ def plot_trajectory(traj, path: str | os.PathLike, kind: str = "all", *, title: 
                 sub.suptitle(caption)
             if title:
                 fig.suptitle(title, fontsize="x-large")
-        p = Path(path)
-        fig.savefig(p, format=fmt or (p.suffix.lstrip(".") or "png"), dpi=dpi)
+        p = style.save(fig, path, fmt, dpi)
     finally:
         plt.close(fig)
     return p
