@@ -27,8 +27,10 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _data_dir() -> Path | None:
-    """The example trial logs: $UUVGEN_DATA, else ../shared/data beside the checkout."""
-    for cand in (os.environ.get("UUVGEN_DATA"), ROOT.parent / "shared" / "data"):
+    """The example trial logs: $UUVGEN_DATA, else ../shared/data beside the checkout, else
+    /work/shared/data (as the tests find them, tests/helpers)."""
+    for cand in (os.environ.get("UUVGEN_DATA"), ROOT.parent / "shared" / "data",
+                 "/work/shared/data"):
         if cand and (Path(cand) / "remus100_trialG_1hz.csv").is_file():
             return Path(cand)
     return None
@@ -87,6 +89,9 @@ def main(out: Path) -> None:
                    "-o", "eval.h5", "--json", cwd=work)
             uuvgen("plot", "eval.h5", "-o", out / "fig11-evaluation.png", "--force", "-q", cwd=work)
             made.append("fig11-evaluation.png")
+            uuvgen("plot", "eval.h5", "--kind", "errors", "-o", out / "errors.png", "--force", "-q",
+                   cwd=work)
+            made.append("errors.png")
         print(f"{len(made)} figures in {out}: {', '.join(made)}")
     finally:
         shutil.rmtree(work, ignore_errors=True)

@@ -161,9 +161,11 @@ def test_figure_11(files, captured, tmp_path):
     ys = ys[np.isfinite(ys)]
     assert np.abs(ys).max() < 20.0
     assert heading.get_ylim()[1] - heading.get_ylim()[0] < 60.0   # the +-5 deg band is visible
-    # candidates are drawn under the reference, LAAV above PSINS
-    z = {ln.get_label(): ln.get_zorder() for ln in heading.get_lines()}
-    assert z["reference"] > z["laav"] > z["psins"]
+    # drawn in the legend's order: the reference at the bottom, then LAAV, then PSINS, the
+    # later candidate more transparent (it must not hide the earlier ones)
+    lines = {ln.get_label(): ln for ln in heading.get_lines()}
+    assert lines["reference"].get_zorder() < lines["laav"].get_zorder() < lines["psins"].get_zorder()
+    assert lines["psins"].get_alpha() < lines["laav"].get_alpha() < 1.0
 
 
 def test_errors_figure(files, captured, tmp_path):

@@ -14,7 +14,7 @@ With the reference and candidate trajectories at hand (found from the artefact's
 - (e) the 3-D paths.
 
 Colours and order are fixed (``uuvgen.plot.style``): reference black, LAAV blue, PSINS
-vermillion; one legend for the figure, above the panels.
+vermillion; one legend for the figure, below the panels.
 
 Without them (files moved), the ``errors`` figure: every stored per-sample error against
 time with its band +- threshold ([0, threshold] for the horizontal distance). Both read the
@@ -158,7 +158,8 @@ def _draw_series(axes: dict, t, r, cs, names, looks, thr: dict) -> None:
         ax = axes[key]
         y = np.zeros_like(t) if key == "heading" else _series(r, key)
         band = _display(key, thr[key])
-        ax.plot(*thin(t, y), color=style.REFERENCE, lw=0.9, zorder=style.REFERENCE_Z,
+        ax.plot(*thin(t, y), color=style.REFERENCE, lw=style.REFERENCE_LW,
+                zorder=style.REFERENCE_Z,
                 label="reference" if key == "heading" else None)
         for i in order:
             yc = _series(cs[i], key)
@@ -195,9 +196,9 @@ def _draw_paths(ax_p, ax_3, r, cs, names, looks) -> None:
         return n[1:], e[1:]
 
     n, e = ne(r)
-    ref_look = {"color": style.REFERENCE, "zorder": style.REFERENCE_Z}
-    ax_p.plot(*thin(e, n), lw=1.0, **ref_look)
-    ax_3.plot(*thin(e, n), thin(e, r.depth)[1], lw=1.0, **ref_look)
+    ref_look = {"color": style.REFERENCE, "zorder": style.REFERENCE_Z, "lw": style.REFERENCE_LW}
+    ax_p.plot(*thin(e, n), **ref_look)
+    ax_3.plot(*thin(e, n), thin(e, r.depth)[1], **ref_look)
     for i in style.legend_order(names):
         nc, ec = ne(cs[i])
         ax_p.plot(*thin(ec, nc), lw=1.0, **looks[i])

@@ -5,8 +5,9 @@ Colours are Okabe and Ito's palette (distinguishable with every common colour-vi
 deficiency, and in grey scale by lightness): the reference is black, LAAV blue, the
 PSINS-style baseline vermillion, further candidates orange, bluish green, reddish purple,
 sky blue. The order is fixed: reference, LAAV, PSINS, then the others as given, in the
-legend and in what is drawn on top (the reference above LAAV above PSINS); candidates are
-drawn slightly transparent so overlapping lines stay visible.
+legend and in drawing: the reference first (black, a little wider, at the bottom), then
+LAAV, then PSINS, the candidates transparent so that a line drawn later never hides one
+drawn before it.
 """
 
 from __future__ import annotations
@@ -20,9 +21,10 @@ BLUE, VERMILLION, ORANGE, GREEN, PURPLE, SKY, YELLOW = (
 NAMED = {"laav": BLUE, "psins": VERMILLION}
 OTHERS = (ORANGE, GREEN, PURPLE, SKY)
 AXES3 = (BLUE, ORANGE, GREEN)        # x / y / z (or roll / pitch / heading) components
-CANDIDATE_ALPHA = 0.85
+CANDIDATE_ALPHA = (0.85, 0.7)      # the first candidate drawn, the later ones
 BAND = dict(color="0.82", alpha=0.8, lw=0)
-REFERENCE_Z, FIRST_CANDIDATE_Z = 4, 3
+REFERENCE_Z, FIRST_CANDIDATE_Z = 2, 3
+REFERENCE_LW = 1.4
 
 
 def _key(name: str) -> str:
@@ -32,16 +34,16 @@ def _key(name: str) -> str:
 
 def candidate_style(names: list[str]) -> list[dict]:
     """Per candidate (in the given order): colour, z-order and alpha. LAAV and PSINS keep
-    their colours whatever their position; LAAV is drawn above PSINS, both below the
-    reference."""
+    their colours whatever their position; the reference is below both, LAAV below PSINS
+    (drawn in the legend's order, each later line more transparent)."""
     rank = {"laav": 0, "psins": 1}
     order = sorted(range(len(names)), key=lambda i: (rank.get(_key(names[i]), 2), i))
     others = iter(OTHERS * (1 + len(names) // len(OTHERS)))
     out: list[dict] = [{}] * len(names)
     for pos, i in enumerate(order):
         colour = NAMED.get(_key(names[i])) or next(others)
-        out[i] = {"color": colour, "zorder": FIRST_CANDIDATE_Z - 0.1 * pos,
-                  "alpha": CANDIDATE_ALPHA}
+        out[i] = {"color": colour, "zorder": FIRST_CANDIDATE_Z + 0.1 * pos,
+                  "alpha": CANDIDATE_ALPHA[min(pos, 1)]}
     return out
 
 
@@ -52,9 +54,9 @@ def legend_order(names: list[str]) -> list[int]:
 
 
 def figure_legend(fig, handles, labels, ncols: int | None = None):
-    """One legend for the whole figure, above the panels (outside every axes, so it covers
-    no data); needs the constrained layout."""
-    return fig.legend(handles, labels, loc="outside upper center",
+    """One legend for the whole figure, below the panels (outside every axes, so it covers
+    no data, and clear of the title); needs the constrained layout."""
+    return fig.legend(handles, labels, loc="outside lower center",
                       ncols=ncols or min(len(labels), 6), fontsize=8, frameon=False)
 
 
