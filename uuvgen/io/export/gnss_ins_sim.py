@@ -105,7 +105,7 @@ def write(traj: Trajectory, path: Path, *, frame: str = "ned", source: str | Non
              _write(path, "ref_vel", clean(vel_n)),
              _write(path, "ref_att_euler", np.column_stack([_deg(yaw), _deg(att[:, 1]),
                                                             _deg(att[:, 0])]))]
-    counts = {"rows": len(rows)}
+    counts = {"truth": len(rows)}
     if imu is not None:
         files += [_write(path, "gyro-0", _deg(imu.gyro)), _write(path, "accel-0", clean(imu.accel)),
                   _write(path, "ref_gyro", _deg(imu.gyro_true)),
