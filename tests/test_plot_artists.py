@@ -213,6 +213,7 @@ def test_allan_figure(files, captured, tmp_path):
     (fig,) = captured
     check_letters(fig, 2)
     check_labels(fig)
+    check_legends_clear(fig)
 
 
 def test_identification_figure(captured, tmp_path):
