@@ -114,9 +114,17 @@ def test_start_utc_stamps_tum_euroc_and_the_bag(tmp_path):
     # read back: the artefact's axis (start.time = 10 s)
     for fmt, p in (("tum", tmp_path / "u.tum"), ("euroc", tmp_path / "eu")):
         np.testing.assert_allclose(read(fmt, p).nav.t, traj.nav.t, rtol=0, atol=1e-9)
-    # the CSV keeps mission seconds and records the epoch
+    # the CSV, PSINS and gnss-ins-sim keep mission seconds and record the epoch
     export(traj, "csv", tmp_path / "c")
     assert json.loads((tmp_path / "c/uuvgen-export.json").read_text())["time"]["start_utc"] == UTC
+    export(traj, "gnss-ins-sim", tmp_path / "g")
+    assert json.loads((tmp_path / "g/uuvgen-export.json").read_text())["time"]["start_utc"] == UTC
+    from scipy.io import loadmat
+
+    export(traj, "psins", tmp_path / "p.mat")
+    meta = loadmat(tmp_path / "p.mat", simplify_cells=True)["meta"]
+    assert meta["start_utc"] == UTC
+    assert loadmat(tmp_path / "p.mat")["avp"][0, 9] == 10.0
 
 
 def test_epoch_overrides_start_utc(tmp_path):

@@ -8,7 +8,8 @@ Variables (``scipy.io.savemat``, MATLAB 5 format, doubles)::
     avp0      9 x 1    avp(1, 1:9)', the initial state for insinit
     ts        1 x 1    the IMU interval (s)
     t0        1 x 1    avp(1, 10), the time of the initial state
-    meta      struct   frames, gravity model and constant, Earth rate, ellipsoid, source
+    meta      struct   frames, gravity model and constant, Earth rate, ellipsoid, source,
+                       start_utc (the run's UTC start, or "")
 
 Conventions (PSINS's own, converted from uuvgen's NED/FRD/ZYX through the rotation matrices,
 ``uuvgen.io.export.frames``):
@@ -23,9 +24,10 @@ Conventions (PSINS's own, converted from uuvgen's NED/FRD/ZYX through the rotati
   the first, so ``insupdate`` from ``avp0`` steps along ``avp``;
 - position [lat; lon; hgt] with hgt = -depth (WGS84 ellipsoidal height).
 
-To reproduce the truth in PSINS, set its gravity to the one the IMU was made with
-(``meta.gravity_model``; with ``constant`` every ``eth.g`` is ``meta.gravity_constant``) and
-``glv.wie`` to ``meta.earth_rate``.
+To reproduce the truth in PSINS, give it the Earth the IMU was made with: after ``glvs``,
+``glv = glvf(6378137, 1/298.257223563, meta.earth_rate)``, and for ``meta.gravity_model``
+``constant`` ``glv.gfix = meta.gravity_constant`` (PSINS's fixed-gravity knob: ``ethupdate``
+recomputes ``eth.g`` otherwise). The consumer test runs exactly this under GNU Octave.
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ import numpy as np
 from uuvgen.data import ImuData, Nav, Trajectory
 from uuvgen.errors import InputError
 from uuvgen.io.export import frames
-from uuvgen.io.export.common import provenance
+from uuvgen.io.export.common import epoch_ns, provenance, stamp_info
 
 
 def avp_matrix(nav: Nav) -> np.ndarray:
@@ -72,6 +74,7 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
     else:
         notes.append("the artefact has no /imu group: avp only")
     prov = provenance(traj, source)
+    stamps = stamp_info(traj, epoch_ns(traj))
     out["meta"] = {
         "format": "uuvgen PSINS export",
         "navigation_frame": "ENU", "body_frame": "RFU (x right, y forward, z up)",
@@ -81,6 +84,8 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
         "earth_rate": _or_nan(traj.earth_rate),
         "ellipsoid": "WGS84 a = 6378137 m, f = 1/298.257223563",
         "source": str(source or ""),
+        "time": "s on the artefact's time axis",
+        "start_utc": stamps.get("start_utc", ""),   # UTC of the run's first sample, or ""
         "provenance": {k: ("" if v is None else v) for k, v in prov.items()},
     }
     with open(path, "wb") as f:
