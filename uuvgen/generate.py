@@ -299,6 +299,8 @@ def _attrs(inputs: Inputs, model: str, motion, nodes: int) -> dict:
     if inputs.sensors is not None:
         attrs["sensors_file"] = inputs.sensors_path
         attrs["sensors_yaml"] = inputs.sensors_text
+    if mission.start.utc is not None:  # (only when given: runs without one are unchanged)
+        attrs["start_utc"] = mission.start.utc
     return attrs
 
 

@@ -4,20 +4,22 @@ One module per format, each a ``write(traj, path, *, frame, source, progress) ->
 ``read(path) -> Trajectory`` pair that owns its format's quirks (frames, column order, time
 unit) and states its layout literally in its docstring:
 
-=========== ========= ============================================================= =======
-format      layout    what                                                          frames
-=========== ========= ============================================================= =======
-``csv``     directory ``truth.csv``, ``imu.csv``, ``commands.csv``; units in the     ned
-                      headers (``roll (deg)``), degrees, seconds; uuvgen's NED/FRD
-``psins``   file      ``.mat`` with ``avp`` (N x 10) and ``imu`` (M x 7) in PSINS's   enu
-                      ENU / right-forward-up / 3-1-2 conventions
-``euroc``   directory ``mav0/imu0/data.csv`` (ns), ``mav0/state_groundtruth_          enu
-                      estimate0/data.csv``: local tangent-plane ENU, FLU body
-``tum``     file      ``timestamp tx ty tz qx qy qz qw``, local ENU (FLU body) or   enu, ned
-                      NED (FRD body), for evo
-``rosbag``  directory a ROS 2 bag: ``sensor_msgs/Imu`` and ``nav_msgs/Odometry``,     enu, ned
-                      REP-103/105/145 (``map``/``base_link``, or ``_ned``/``_frd``)
-=========== ========= ============================================================= =======
+================ ========= ============================================================= =======
+format           layout    what                                                          frames
+================ ========= ============================================================= =======
+``csv``          directory ``truth.csv``, ``imu.csv``, ``commands.csv``; units in the     ned
+                           headers (``roll (deg)``), degrees, seconds; uuvgen's NED/FRD
+``psins``        file      ``.mat`` with ``avp`` (N x 10) and ``imu`` (M x 7) in PSINS's   enu
+                           ENU / right-forward-up / 3-1-2 conventions
+``euroc``        directory ``mav0/imu0/data.csv`` (ns), ``mav0/state_groundtruth_          enu
+                           estimate0/data.csv``: local tangent-plane ENU, FLU body
+``tum``          file      ``timestamp tx ty tz qx qy qz qw``, local ENU (FLU body) or   enu, ned
+                           NED (FRD body), for evo
+``rosbag``       directory a ROS 2 bag: ``sensor_msgs/Imu`` and ``nav_msgs/Odometry``,     enu, ned
+                           REP-103/105/145 (``map``/``base_link``, or ``_ned``/``_frd``)
+``gnss-ins-sim`` directory gnss-ins-sim's logged data: ``time.csv``, ``ref_pos.csv``, ...,   ned
+                           ``gyro-0.csv``, ``accel-0.csv``, ``ini.txt`` (NED, FRD, deg)
+================ ========= ============================================================= =======
 
 :func:`export` windows the trajectory (``t_from``/``t_to``, :meth:`uuvgen.data.Trajectory.window`),
 checks the output, and writes
@@ -30,6 +32,7 @@ marker, provenance, the IMU spec) is in ``common``, which they import at top lev
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import importlib
 import os
 from collections.abc import Callable, Iterator
@@ -77,6 +80,8 @@ FORMATS: dict[str, ExportFormat] = {
                      "TUM trajectory (timestamp tx ty tz qx qy qz qw), local ENU or NED"),
         ExportFormat("rosbag", "uuvgen.io.export.rosbag", "directory", ("enu", "ned"), None,
                      "ros", "ROS 2 bag: sensor_msgs/Imu + nav_msgs/Odometry (rosbags)"),
+        ExportFormat("gnss-ins-sim", "uuvgen.io.export.gnss_ins_sim", "directory", ("ned",),
+                     None, None, "gnss-ins-sim logged data: one CSV per quantity, NED/FRD"),
     )
 }
 
@@ -118,7 +123,8 @@ def window(traj: Trajectory, t_from: float | None = None, t_to: float | None = N
     part = traj.window(t_from, t_to)
     _check_pose_finite(part)
     if part is not traj:
-        part.attrs["export_window_s"] = [float(part.nav.t[0]), float(part.nav.t[-1])]
+        part.attrs = {**part.attrs, "export_t_origin_s": float(traj.nav.t[0]),
+                      "export_window_s": [float(part.nav.t[0]), float(part.nav.t[-1])]}
     return part
 
 
@@ -217,15 +223,21 @@ def atomic_dir(path: str | os.PathLike, force: bool | None = None) -> Iterator[P
 # --------------------------------------------------------------------------------------
 def export(traj: Trajectory, fmt: str, path: str | os.PathLike, *, t_from: float | None = None,
            t_to: float | None = None, frame: str | None = None, force: bool = False,
-           source: str | None = None,
+           source: str | None = None, epoch: str | None = None,
            progress: Callable[[int, int], None] | None = None) -> ExportResult:
     """Export ``traj`` as ``fmt`` to ``path``; returns what was written.
 
     ``frame`` chooses the world frame where the format allows two (``enu`` or ``ned``);
     ``source`` names the artefact file in the export's metadata; ``progress(done, total)``
-    is called by the slow writers (rosbag).
+    is called by the slow writers (rosbag). ``epoch`` (ISO 8601 UTC, e.g.
+    ``2026-12-15T08:30:00Z``) is the UTC time of the run's first sample, overriding the
+    artefact's ``start_utc``: formats with absolute stamps (tum, euroc, rosbag) are stamped
+    from it, the others record it (``common.stamp_info``).
     """
+    from uuvgen.io.export.common import parse_utc
+
     spec = get_format(fmt)
+    epoch_override = parse_utc(epoch, "epoch") if epoch is not None else None
     frame = resolve_frame(spec, frame)
     if len(traj.nav.t) < 2:
         raise InputError("the trajectory has fewer than two samples")
@@ -234,6 +246,10 @@ def export(traj: Trajectory, fmt: str, path: str | os.PathLike, *, t_from: float
         module.require()  # an optional dependency fails here, before anything is written
     p = check_export_path(path, spec.layout, force)
     part = window(traj, t_from, t_to)
+    if epoch_override is not None:
+        if part is traj:
+            part = dataclasses.replace(traj, attrs=dict(traj.attrs))
+        part.attrs["export_epoch_ns"] = epoch_override
     kw = {"frame": frame, "source": source, "progress": progress}
     if spec.layout == "file":
         from uuvgen.io.artefact import atomic_path

@@ -8,7 +8,8 @@ Variables (``scipy.io.savemat``, MATLAB 5 format, doubles)::
     avp0      9 x 1    avp(1, 1:9)', the initial state for insinit
     ts        1 x 1    the IMU interval (s)
     t0        1 x 1    avp(1, 10), the time of the initial state
-    meta      struct   frames, gravity model and constant, Earth rate, ellipsoid, source
+    meta      struct   frames, gravity model and constant, Earth rate, ellipsoid, source,
+                       start_utc (the run's UTC start, or "")
 
 Conventions (PSINS's own, converted from uuvgen's NED/FRD/ZYX through the rotation matrices,
 ``uuvgen.io.export.frames``):
@@ -39,7 +40,7 @@ import numpy as np
 from uuvgen.data import ImuData, Nav, Trajectory
 from uuvgen.errors import InputError
 from uuvgen.io.export import frames
-from uuvgen.io.export.common import provenance
+from uuvgen.io.export.common import epoch_ns, provenance, stamp_info
 
 
 def avp_matrix(nav: Nav) -> np.ndarray:
@@ -74,6 +75,7 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
     else:
         notes.append("the artefact has no /imu group: avp only")
     prov = provenance(traj, source)
+    stamps = stamp_info(traj, epoch_ns(traj))
     out["meta"] = {
         "format": "uuvgen PSINS export",
         "navigation_frame": "ENU", "body_frame": "RFU (x right, y forward, z up)",
@@ -83,6 +85,8 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
         "earth_rate": _or_nan(traj.earth_rate),
         "ellipsoid": "WGS84 a = 6378137 m, f = 1/298.257223563",
         "source": str(source or ""),
+        "time": "s on the artefact's time axis",
+        "start_utc": stamps.get("start_utc", ""),   # UTC of the run's first sample, or ""
         "provenance": {k: ("" if v is None else v) for k, v in prov.items()},
     }
     with open(path, "wb") as f:
