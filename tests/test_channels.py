@@ -158,3 +158,51 @@ def test_speed_scaled_gain_and_roll_trim():
     assert s.dheading[0] == pytest.approx(ct.yaw_rate[0], rel=1e-9)
     # Straight at 3 m/s the roll settles at the trim 0.16 deg * 9.
     assert math.degrees(s.roll[1]) == pytest.approx(0.16 * 9, rel=1e-6)
+
+
+def test_command_exponent_law_and_its_inverse():
+    """K(u) d_ref sign(d) |d/d_ref|^m: sublinear in the rudder, odd, K the secant gain at
+    d_ref; a target-given segment gets the command that law inverts to."""
+    law = {"gain_speed_exponent": 1.4, "gain_reference_speed": "2 m/s",
+           "gain_command_exponent": 0.8, "gain_reference_command": "4 deg"}
+    veh = Vehicle.model_validate({**TABLE2, "yaw": {**TABLE2["yaw"], **law},
+                                  "pitch": {**TABLE2["pitch"], **law,
+                                            "gain_command_exponent": 1.3}})
+    m = mission([{"duration": "500 s", "speed": "3 m/s", "rudder": "4 deg", "stern": "4 deg"},
+                 {"duration": "500 s", "rudder": "-16 deg", "stern": "-1 deg"},
+                 {"duration": "500 s", "yaw_rate": "0.05 deg/s", "pitch": "-2 deg"}],
+                speed="3 m/s")
+    ct = command_table(m, veh, G_PAPER)
+    k_yaw = veh.yaw.gain * 1.5**1.4
+    k_pitch = veh.pitch.gain * 1.5**1.4
+    d4 = math.radians(4)
+    assert ct.yaw_rate[0] == pytest.approx(k_yaw * d4, rel=1e-12)       # secant gain at d_ref
+    assert ct.yaw_rate[1] == pytest.approx(-k_yaw * d4 * 4**0.8, rel=1e-12)
+    assert ct.pitch[1] == pytest.approx(-k_pitch * d4 * 0.25**1.3, rel=1e-12)
+    # inverse: the command that gives the target, and back
+    assert ct.yaw_rate[2] == pytest.approx(math.radians(0.05), rel=1e-15)
+    assert veh.yaw.response(ct.rudder[2], 3.0) == pytest.approx(ct.yaw_rate[2], rel=1e-12)
+    assert veh.pitch.response(ct.stern[2], 3.0) == pytest.approx(math.radians(-2), rel=1e-12)
+    assert ct.stern[2] < 0 and ct.rudder[2] > 0
+
+
+def test_a_linear_command_law_is_the_papers_bit_for_bit():
+    """m = 1 (with or without a reference command) takes the paper's K(u) d path exactly."""
+    m = mission([{"duration": "300 s", "speed": "2 m/s", "rudder": "7 deg", "stern": "3 deg"},
+                 {"duration": "300 s", "yaw_rate": "-0.3 deg/s", "pitch": "1 deg"}],
+                speed="2 m/s")
+    ref = command_table(m, V, G_PAPER)
+    veh = Vehicle.model_validate({**TABLE2, "yaw": {**TABLE2["yaw"], "gain_command_exponent": 1,
+                                                    "gain_reference_command": "3 deg"}})
+    ct = command_table(m, veh, G_PAPER)
+    for name in ("yaw_rate", "pitch", "rudder", "stern"):
+        assert np.array_equal(getattr(ct, name), getattr(ref, name)), name
+
+
+@pytest.mark.parametrize("bad, msg", [
+    ({"gain_command_exponent": 0.8}, "needs gain_reference_command"),
+    ({"gain_command_exponent": 0.0, "gain_reference_command": "2 deg"}, "must be in"),
+])
+def test_a_command_exponent_needs_its_reference(bad, msg):
+    with pytest.raises(ValueError, match=msg):
+        Vehicle.model_validate({**TABLE2, "yaw": {**TABLE2["yaw"], **bad}})

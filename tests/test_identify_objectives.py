@@ -19,6 +19,9 @@ from uuvgen.identify.objectives import (
 from uuvgen.identify.spans import Spans
 from uuvgen.model.channel import Dynamics, PiecewiseChannel, State
 
+#: the paper's gain law: no speed scaling, linear in the command
+PAPER_LAW = {"gain_speed_exponent": 0.0, "gain_command_exponent": 1.0}
+
 
 @pytest.mark.parametrize("zeta", [0.05, 0.4231, 0.999, 1.0, 1.0000001, 1.1098, 3.0])
 def test_transition_agrees_with_the_channel_module(zeta):
@@ -68,7 +71,7 @@ def test_a_unit_started_from_the_true_state_is_the_channel_itself():
     y, dy = _channel_signal(starts, targets, dyn, t)
     units = _units(starts, command=targets)
     prob = ChannelProblem("pitch", Signal(t, y, dy), units, t[-1], mode="fixed",
-                          fixed={"gain_speed_exponent": 0.0})
+                          fixed=PAPER_LAW)
     r = prob.evaluate(np.array([[0.6926, 0.0656]]))["residuals"][0]
     assert np.max(np.abs(r)) < 2e-9
     # the wrong dynamics do not
@@ -88,7 +91,7 @@ def test_fast_population_rmse_equals_the_full_residuals(mode):
     units = _units(starts, command=cmd if mode != "fixed" else speed, speed=speed,
                    turning=turning)
     units.yaw_rate = 0.02 * cmd
-    fixed = {} if mode == "gain" else ({"gain_speed_exponent": 0.0}
+    fixed = {} if mode == "gain" else (PAPER_LAW
                                         if channel in ("yaw", "pitch") else {})
     prob = ChannelProblem(channel, Signal(t, y, None), units, t[-1], mode=mode, fixed=fixed,
                           u_ref=3.0)
@@ -112,11 +115,12 @@ def test_gain_trim_and_free_targets_are_solved_exactly():
     targets = k_true * (speed / u_ref) ** n_true * rudder
     y, _ = _channel_signal(starts, targets, dyn, t)
     units = _units(starts, command=rudder, speed=speed)
-    gain = ChannelProblem("yaw", Signal(t, y, None), units, t[-1], mode="gain", u_ref=u_ref)
+    gain = ChannelProblem("yaw", Signal(t, y, None), units, t[-1], mode="gain", u_ref=u_ref,
+                          fixed={"gain_command_exponent": 1.0})
     ev = gain.evaluate(np.array([[0.4231, 1.235, n_true]]))
     assert ev["linear"][0] == pytest.approx(k_true, rel=1e-6)
     free = ChannelProblem("yaw", Signal(t, y, None), units, t[-1], mode="free",
-                          fixed={"gain_speed_exponent": 0.0})
+                          fixed=PAPER_LAW)
     ev = free.evaluate(np.array([[0.4231, 1.235]]))
     np.testing.assert_allclose(ev["targets"][0], targets, atol=1e-7)
     # roll: target atan(r u / g) + c u^2, c solved
@@ -143,7 +147,7 @@ def test_joint_onset_polish_finds_switches_between_samples():
     guess = true_starts + np.r_[0.0, 3.0, 3.0, 3.0]
     units = _units(guess, refine=[False, True, True, True], lo=guess - 8, hi=guess + 8)
     prob = ChannelProblem("yaw", Signal(t, y, None), units, t[-1], mode="free",
-                          fixed={"gain_speed_exponent": 0.0})
+                          fixed=PAPER_LAW)
     x0 = prob.to_unit(np.array([[0.6, 0.7]]))[0]
     prob = prob.with_starts(prob.refine_onsets(prob.from_unit(x0[None, :])))
     prob, x = polish_with_onsets(prob, x0)

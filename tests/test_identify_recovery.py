@@ -17,8 +17,10 @@ from uuvgen.identify import LaavIdentifier
 
 ALL = {"xi_1", "omega_n1", "K_dwz", "xi_2", "omega_n2", "xi_3", "omega_n3", "varsigma",
        "xi_4", "omega_n4", "K_ds", "xi_5", "omega_n5", "roll_trim",
-       "yaw_gain_speed_exponent", "pitch_gain_speed_exponent"}
-GAINS = {"K_dwz", "K_ds", "yaw_gain_speed_exponent", "pitch_gain_speed_exponent"}
+       "yaw_gain_speed_exponent", "pitch_gain_speed_exponent",
+       "yaw_gain_command_exponent", "pitch_gain_command_exponent"}
+GAINS = {"K_dwz", "K_ds", "yaw_gain_speed_exponent", "pitch_gain_speed_exponent",
+         "yaw_gain_command_exponent", "pitch_gain_command_exponent"}
 
 
 @pytest.fixture(scope="module")

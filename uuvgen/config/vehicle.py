@@ -27,6 +27,9 @@ from uuvgen.config.units import (
 )
 
 Zeta = float  # damping ratio, dimensionless
+#: the largest command exponent m a vehicle file may give (a fin's lift is at most
+#: quadratic in its angle well before stall; m = 4 is far beyond any physical law)
+COMMAND_EXPONENT_MAX = 4.0
 
 
 class Surge(Model):
@@ -49,6 +52,12 @@ class _SpeedScaledGain(Model):
 
     gain_speed_exponent: float = Field(0.0, description="n in K(u) = K (u/u_ref)^n")
     gain_reference_speed: Speed | None = Field(None, description="u_ref in K(u) = K (u/u_ref)^n")
+    gain_command_exponent: float = Field(
+        1.0, description="m in the steady response K(u) d_ref sign(d) |d/d_ref|^m to the "
+        "command d; 1 = linear (paper)")
+    gain_reference_command: Angle | None = Field(
+        None, description="d_ref in K(u) d_ref sign(d) |d/d_ref|^m: the command at which K is "
+        "the secant gain (response / command)")
 
     @model_validator(mode="after")
     def _check(self):
@@ -58,7 +67,39 @@ class _SpeedScaledGain(Model):
             self.gain_reference_speed is None or self.gain_reference_speed <= 0
         ):
             raise ValueError("gain_speed_exponent needs gain_reference_speed > 0 m/s")
+        if not 0.0 < self.gain_command_exponent <= COMMAND_EXPONENT_MAX:
+            raise ValueError(f"gain_command_exponent must be in (0, {COMMAND_EXPONENT_MAX:g}] "
+                             f"(got {self.gain_command_exponent:g})")
+        if self.gain_command_exponent != 1.0 and (
+            self.gain_reference_command is None or self.gain_reference_command <= 0
+        ):
+            raise ValueError("gain_command_exponent needs gain_reference_command > 0 deg")
         return self
+
+    @property
+    def linear_in_command(self) -> bool:
+        """The paper's law: the steady response is K(u) times the command."""
+        return self.gain_command_exponent == 1.0 or self.gain_reference_command is None
+
+    def response(self, command: float, speed_mps: float) -> float:
+        """The steady response to ``command`` (rad) at the speed setting u (m/s):
+        K(u) d_ref sign(d) |d/d_ref|^m, which is K(u) d for m = 1 (evaluated so, bit for bit)."""
+        gain = self.gain_at(speed_mps)
+        if self.linear_in_command:
+            return gain * command
+        d_ref = float(self.gain_reference_command)  # type: ignore[arg-type]
+        return gain * d_ref * math.copysign(abs(command / d_ref) ** self.gain_command_exponent,
+                                            command)
+
+    def command_for(self, target: float, speed_mps: float) -> float:
+        """The command (rad) whose steady response is ``target`` at u (m/s): the inverse of
+        ``response`` (``target / K(u)`` for m = 1); the gain must not be 0."""
+        gain = self.gain_at(speed_mps)
+        if self.linear_in_command:
+            return target / gain
+        d_ref = float(self.gain_reference_command)  # type: ignore[arg-type]
+        return math.copysign(d_ref * (abs(target) / (abs(gain) * d_ref))
+                             ** (1.0 / self.gain_command_exponent), target / gain)
 
     def gain_at(self, speed_mps: float) -> float:
         """K(u) = K (u/u_ref)^n, evaluated at the speed setting u (m/s)."""

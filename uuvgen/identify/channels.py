@@ -34,6 +34,12 @@ from uuvgen.identify.spans import (
 SPEED_SPREAD = 1.1
 #: an identified gain reference speed is rounded to this many decimals (m/s)
 U_REF_DECIMALS = 2
+#: the commanded spans hold "several command magnitudes" when max |d| >= this x min |d|:
+#: the command exponent m is then identified (two magnitudes 1.5x apart already give the
+#: slope of log(response) over log(command) a lever arm of log 1.5 = 0.41)
+COMMAND_SPREAD = 1.5
+#: an identified reference command d_ref is rounded to this step (deg)
+D_REF_STEP_DEG = 0.1
 
 
 @dataclass
@@ -130,6 +136,8 @@ class _Plane:
     omega_n: str
     exponent: str
     u_ref: str
+    command_exponent: str
+    d_ref: str
     what: str
     moving: tuple[str, ...]
     manoeuvres: str
@@ -137,10 +145,12 @@ class _Plane:
 
 _PLANES = {
     "yaw": _Plane("K_dwz", "xi_2", "omega_n2", "yaw_gain_speed_exponent",
-                  "yaw_gain_reference_speed", "turn", ("turn_port", "turn_starboard"),
+                  "yaw_gain_reference_speed", "yaw_gain_command_exponent",
+                  "yaw_gain_reference_command", "turn", ("turn_port", "turn_starboard"),
                   "turns"),
     "pitch": _Plane("K_ds", "xi_5", "omega_n5", "pitch_gain_speed_exponent",
-                    "pitch_gain_reference_speed", "dive or climb", ("dive", "climb"),
+                    "pitch_gain_reference_speed", "pitch_gain_command_exponent",
+                    "pitch_gain_reference_command", "dive or climb", ("dive", "climb"),
                     "dives and climbs"),
 }
 
@@ -179,11 +189,13 @@ def fit_plane(run: Run, channel: str, signal: Signal, segs, switches, speed: Spe
         ledger.keep((k.zeta, k.omega_n), why)
     u_ref, fit_exponent = _gain_law(channel, k, spans, mode, identifiable, why, t1, fixed,
                                     ledger)
+    d_ref, fit_m = _command_law(channel, k, spans, mode, identifiable, why, t1, fixed, ledger)
 
     def build(u: Spans) -> ChannelProblem:
         uu = u.copy_with_starts(u.start)
         uu.speed = speed.at(uu.start)
-        return ChannelProblem(channel, signal, uu, t1, mode=mode, fixed=fixed, u_ref=u_ref)
+        return ChannelProblem(channel, signal, uu, t1, mode=mode, fixed=fixed, u_ref=u_ref,
+                              d_ref=d_ref)
 
     fit = fit_channel(channel, build, spans, run.search)
     ledger.solved(fit)
@@ -201,9 +213,16 @@ def fit_plane(run: Run, channel: str, signal: Signal, segs, switches, speed: Spe
         ledger.mark(k.exponent, True)
     elif ledger.params[k.exponent] != 0.0:
         ledger.params[k.u_ref] = u_ref
+    if fit_m:
+        ledger.params[k.command_exponent] = v["gain_command_exponent"]
+        ledger.params[k.d_ref] = d_ref
+        ledger.mark(k.command_exponent, True)
+    elif ledger.params[k.command_exponent] != 1.0:
+        ledger.params[k.d_ref] = d_ref
     if identifiable:
         ledger.add_uncertainty(fit, {"zeta": k.zeta, "omega_n": k.omega_n,
-                                     "gain_speed_exponent": k.exponent},
+                                     "gain_speed_exponent": k.exponent,
+                                     "gain_command_exponent": k.command_exponent},
                                linear=k.gain if mode == "gain" else None)
     turning = moving_spans(fit.spans, mode, seg_starts, seg_labels, k.moving, t1)
     return PlaneFit(fit.spans, ev["targets"][0], turning)
@@ -239,6 +258,42 @@ def _gain_law(channel: str, k: _Plane, spans: Spans, mode: str, identifiable: bo
         else:
             ledger.mark(k.exponent, False, "no command logged" if mode == "free" else why)
     return u_ref, fit_exponent
+
+
+def _command_law(channel: str, k: _Plane, spans: Spans, mode: str, identifiable: bool,
+                 why: str | None, t1: float, fixed: dict[str, float],
+                 ledger: Ledger) -> tuple[float, bool]:
+    """The gain's reference command d_ref (rad) and whether its command exponent m is fitted:
+    the commanded spans hold several command magnitudes (max |d| >= ``COMMAND_SPREAD`` x
+    min |d|); else m is fixed at the prior's (the paper's 1 for Table 2). A fitted law's
+    d_ref is the duration-weighted mean |d| of the commanded spans (rounded to
+    ``D_REF_STEP_DEG``), where K is the secant gain response / command."""
+    d_ref = ledger.prior[k.d_ref]
+    moving = commanded(spans) if mode == "gain" else np.zeros(len(spans), bool)
+    mags = np.abs(np.nan_to_num(np.asarray(spans.command, float)))[moving]
+    several = len(mags) > 1 and float(np.max(mags)) >= COMMAND_SPREAD * float(np.min(mags))
+    fit_m = identifiable and mode == "gain" and several
+    if not math.isfinite(d_ref):
+        if fit_m:
+            w = np.array([spans.duration(j, t1) for j in range(len(spans))])[moving]
+            mean = float(np.sum(mags * w) / max(float(np.sum(w)), 1e-9))
+            step = math.radians(D_REF_STEP_DEG)
+            d_ref = max(round(mean / step), 1) * step
+        else:
+            d_ref = 1.0
+    if not fit_m:
+        fixed["gain_command_exponent"] = ledger.prior[k.command_exponent]
+        if mode == "gain" and identifiable:
+            what = "rudder" if channel == "yaw" else "stern-plane"
+            ledger.mark(k.command_exponent, False,
+                        f"the window's {what} commands hold one magnitude")
+            ledger.notes.append(f"{channel}: {k.command_exponent} kept at the prior "
+                                f"({ledger.prior[k.command_exponent]:g}): the window's "
+                                f"{what} commands hold one magnitude (max/min < "
+                                f"{COMMAND_SPREAD:g})")
+        else:
+            ledger.mark(k.command_exponent, False, "no command logged" if mode == "free" else why)
+    return d_ref, fit_m
 
 
 # ---------------------------------------------------------------------------------------

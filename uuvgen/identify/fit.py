@@ -247,7 +247,7 @@ def linear_basis(prob: ChannelProblem, theta: np.ndarray) -> np.ndarray:
     trim) at ``theta`` (d,): the model is f + (a + c g) on every sample."""
     h, _ = prob.basis(theta[None, :])
     if prob.mode == "gain":
-        s = prob.gain_scale(prob.full(theta[None, :])["gain_speed_exponent"])
+        s = prob.gain_scale(prob.full(theta[None, :]))
         return (s[:, prob.span_of] * h)[0]
     uu = np.asarray(prob.spans.speed, float)
     return ((uu * uu)[prob.span_of][None, :] * h)[0]

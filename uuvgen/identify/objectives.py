@@ -16,10 +16,11 @@ and an error in one does not propagate. With ``C``, ``S`` the state-transition t
 
 so every parameter that enters only through the targets is solved exactly, for each
 candidate, by linear least squares (variable projection): the gains K_dwz and K_ds
-(T_k = K (u_k/u_ref)^n delta_k), the roll trim c (T_k = atan(r_k u_k/g) + c u_k^2), and, when
+(T_k = K (u_k/u_ref)^n d_ref sign(delta_k) |delta_k/d_ref|^m, K (u_k/u_ref)^n delta_k
+for the paper's m = 1), the roll trim c (T_k = atan(r_k u_k/g) + c u_k^2), and, when
 the trial logs no command, each span's steady target itself (the level its response
 settles to). The optimisers search only the nonlinear parameters: damping ratios, natural
-frequencies and the speed exponents n.
+frequencies and the gains' speed and command exponents n, m.
 
 ``transition`` is the elementwise (population x samples) form of
 ``uuvgen.model.channel.Dynamics.transition``; the tests check they agree to 1e-12.
@@ -168,7 +169,7 @@ class ChannelProblem:
     def __init__(self, channel: str, signal: Signal, spans: Spans, t_end: float, *,
                  mode: str, fixed: dict[str, float] | None = None,
                  u_ref: float = 1.0, gravity: float = G_PAPER, trim: float | None = None,
-                 backward_samples: int = 6):
+                 backward_samples: int = 6, d_ref: float = 1.0):
         self.channel = channel
         self.signal = signal
         self.spans = spans
@@ -178,6 +179,7 @@ class ChannelProblem:
         self.fixed = dict(fixed or {})
         self.params = [p for p in self.all_params if p.name not in self.fixed]
         self.u_ref = float(u_ref)
+        self.d_ref = float(d_ref)
         self.gravity = float(gravity)
         self.trim = trim
         self.backward_samples = int(backward_samples)
@@ -233,7 +235,7 @@ class ChannelProblem:
         return ChannelProblem(self.channel, self.signal, self.spans.copy_with_starts(start),
                               self.t_end, mode=self.mode, fixed=self.fixed, u_ref=self.u_ref,
                               gravity=self.gravity, trim=self.trim,
-                              backward_samples=self.backward_samples)
+                              backward_samples=self.backward_samples, d_ref=self.d_ref)
 
     def thinned(self, stride: int) -> ChannelProblem:
         """A view keeping every ``stride``-th sample of each unit (its first included),
@@ -334,14 +336,23 @@ class ChannelProblem:
             out[:, self.nonempty] = np.add.reduceat(x, self.offsets, axis=1)
         return out
 
-    def gain_scale(self, exponent: np.ndarray) -> np.ndarray:
-        """(P, K) speed scale (u_k/u_ref)^n of the gains times the command."""
+    def gain_scale(self, v: dict[str, np.ndarray]) -> np.ndarray:
+        """(P, K) what the gain K multiplies on each span: the speed scale (u_k/u_ref)^n
+        times the command law d_ref sign(d_k) |d_k/d_ref|^m (the command d_k itself for
+        m = 1, the paper's law); ``v`` holds the population's ``gain_speed_exponent`` and
+        ``gain_command_exponent``."""
         # a speed setting of 0 (or below) is held at 0.1 % of u_ref: finite for n < 0
         u = np.maximum(np.nan_to_num(np.asarray(self.spans.speed, float)),
                        1e-3 * self.u_ref) / self.u_ref
-        n = np.asarray(exponent, float)[:, None]
+        n = np.asarray(v["gain_speed_exponent"], float)[:, None]
         scale = np.where(n == 0.0, 1.0, np.power(u[None, :], n))
-        return scale * np.nan_to_num(np.asarray(self.spans.command, float))[None, :]
+        cmd = np.nan_to_num(np.asarray(self.spans.command, float))[None, :]
+        m = np.asarray(v.get("gain_command_exponent", np.ones(len(n))), float)[:, None]
+        if np.all(m == 1.0):
+            return scale * cmd
+        d = self.d_ref
+        law = np.where(m == 1.0, cmd, d * np.sign(cmd) * np.power(np.abs(cmd) / d, m))
+        return scale * law
 
     def evaluate(self, theta: np.ndarray) -> dict[str, np.ndarray]:
         """Residuals (P, M), per-unit targets (P, K) and the solved linear parameter (P,)
@@ -363,7 +374,7 @@ class ChannelProblem:
             targets = np.tile(np.asarray(self.spans.command, float), (p, 1))
             r = d - targets[:, uo] * h
         elif self.mode == "gain":
-            s = self.gain_scale(v["gain_speed_exponent"])          # (P, K)
+            s = self.gain_scale(v)                                  # (P, K)
             g = s[:, uo] * h
             den = np.sum(g * g, axis=1)
             lin = np.where(den > 0, np.sum(g * d, axis=1) / np.where(den > 0, den, 1.0), 0.0)
@@ -462,7 +473,7 @@ class ChannelProblem:
         elif self.mode == "fixed":
             return np.tile(np.asarray(self.spans.command, float), (p, 1))
         elif self.mode == "gain":
-            sc = self.gain_scale(v["gain_speed_exponent"])
+            sc = self.gain_scale(v)
             if sc.shape[0] != p:
                 sc = np.broadcast_to(sc, (p, k))
             num = np.sum(sc * (hd + sy[None, :]), axis=1)

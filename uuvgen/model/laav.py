@@ -51,17 +51,20 @@ class CommandTable:
         return float(self.t[-1] + self.duration[-1])
 
 
-def _steady(target, command, gain: float, speed: float, where: str, channel: str,
+def _steady(target, command, law, speed: float, where: str, channel: str,
             limit: float | None = None):
     """(steady target, command) of one channel on a segment that gives either: the target
-    means command = target / K(u); the command (0 if absent) means target = K(u) command.
+    means the command whose steady response is the target (``law.command_for``: target / K(u)
+    for the paper's linear law); the command (0 if absent) means target = ``law.response``
+    (K(u) command, or K(u) d_ref sign(d) |d/d_ref|^m with a command exponent m).
     A fin with a saturation ``limit`` (rad) holds at most +-limit: a larger command
     saturates; a target that needs more is an error."""
+    gain = law.gain_at(speed)
     if target is not None:
         if target != 0.0 and gain == 0.0:
             raise ConfigError(f"{where}: the vehicle's {channel} gain is 0 at the speed setting "
                               f"{speed:g} m/s; expected a speed > 0")
-        command = target / gain if gain else 0.0
+        command = law.command_for(target, speed) if gain else 0.0
         if limit is not None and abs(command) > limit:
             raise ConfigError(f"{where}: needs a fin angle of {math.degrees(command):.3g} deg "
                               f"at {speed:g} m/s; expected at most the vehicle's "
@@ -70,7 +73,7 @@ def _steady(target, command, gain: float, speed: float, where: str, channel: str
     command = command or 0.0
     if limit is not None:
         command = min(max(command, -limit), limit)
-    return gain * command, command
+    return law.response(command, speed), command
 
 
 def command_table(mission: Mission, vehicle: Vehicle, gravity_mps2: float,
@@ -84,9 +87,9 @@ def command_table(mission: Mission, vehicle: Vehicle, gravity_mps2: float,
     for i, seg in enumerate(mission.segments):
         if seg.speed is not None:
             speed = seg.speed
-        r, rudder = _steady(seg.yaw_rate, seg.rudder, vehicle.yaw.gain_at(speed), speed,
+        r, rudder = _steady(seg.yaw_rate, seg.rudder, vehicle.yaw, speed,
                             f"{source}: segments[{i}].yaw_rate", "yaw", vehicle.yaw.rudder_limit)
-        theta, stern = _steady(seg.pitch, seg.stern, vehicle.pitch.gain_at(speed), speed,
+        theta, stern = _steady(seg.pitch, seg.stern, vehicle.pitch, speed,
                                f"{source}: segments[{i}].pitch", "pitch",
                                vehicle.pitch.stern_limit)
         if abs(theta) >= math.radians(80):

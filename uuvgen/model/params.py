@@ -64,6 +64,9 @@ ZETA_SURGE = (1.0005, 6.0)
 ZETA = (0.05, 3.0)
 OMEGA = (1e-3, 5.0)
 EXPONENT = (-1.0, 4.0)
+# command exponents m (steady response ~ |command|^m): from strongly sublinear (a fin
+# stalling, m = 0.2) to quadratic-and-beyond
+COMMAND_EXPONENT = (0.2, 2.5)
 
 Kind = Literal["dynamics", "derived", "reference", "limit", "kinematic"]
 
@@ -170,6 +173,21 @@ PARAMETERS: tuple[ParamSpec, ...] = (
     _p("pitch_gain_reference_speed", "pitch_gain_reference_speed", "u_ref,θ",
        "pitch gain reference speed", "pitch", "pitch.gain_reference_speed", "m/s", "m/s",
        kind="reference", optional="pitch_gain_speed_exponent", digits=4),
+    _p("yaw_gain_command_exponent", "yaw_gain_command_exponent", "m_ψ",
+       "yaw gain command exponent", "yaw", "yaw.gain_command_exponent", "1", "",
+       bounds=COMMAND_EXPONENT, fit_name="gain_command_exponent",
+       optional="yaw_gain_reference_command"),
+    _p("yaw_gain_reference_command", "yaw_gain_reference_command", "δ_ref,ψ",
+       "yaw gain reference rudder", "yaw", "yaw.gain_reference_command", "rad", "deg",
+       factor=_DEG, kind="reference", optional="yaw_gain_reference_command", digits=4),
+    _p("pitch_gain_command_exponent", "pitch_gain_command_exponent", "m_θ",
+       "pitch gain command exponent", "pitch", "pitch.gain_command_exponent", "1", "",
+       bounds=COMMAND_EXPONENT, fit_name="gain_command_exponent",
+       optional="pitch_gain_reference_command"),
+    _p("pitch_gain_reference_command", "pitch_gain_reference_command", "δ_ref,θ",
+       "pitch gain reference stern plane", "pitch", "pitch.gain_reference_command", "rad",
+       "deg", factor=_DEG, kind="reference", optional="pitch_gain_reference_command",
+       digits=4),
     _p("rudder_limit", "rudder_limit", "δr,max", "rudder saturation limit", "yaw",
        "yaw.rudder_limit", "rad", "deg", factor=_DEG, kind="limit", optional="rudder_limit"),
     _p("stern_limit", "stern_limit", "δs,max", "stern plane saturation limit", "pitch",
@@ -228,7 +246,9 @@ class LaavParams:
     Gains are per radian of command: ``yaw_gain`` in 1/s (steady yaw rate per radian of
     rudder), ``pitch_gain`` dimensionless. ``recovery_decay`` (the paper's varsigma) is
     ``recovery_zeta * recovery_omega_n``. A gain law K(u) = K (u/u_ref)^n has its
-    reference speed only when n != 0 (None otherwise); a limit of None is no limit.
+    reference speed only when n != 0 (None otherwise); the steady response
+    K(u) d_ref sign(d) |d/d_ref|^m to a command d has its reference command d_ref only when
+    m != 1 (None: the paper's K(u) d); a limit of None is no limit.
     """
 
     surge_zeta: float
@@ -248,6 +268,10 @@ class LaavParams:
     yaw_gain_reference_speed: float | None = None
     pitch_gain_speed_exponent: float = 0.0
     pitch_gain_reference_speed: float | None = None
+    yaw_gain_command_exponent: float = 1.0
+    yaw_gain_reference_command: float | None = None
+    pitch_gain_command_exponent: float = 1.0
+    pitch_gain_reference_command: float | None = None
     rudder_limit: float | None = None
     stern_limit: float | None = None
     sway: float = 0.0
