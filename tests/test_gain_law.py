@@ -9,22 +9,13 @@ import copy
 import math
 
 import pytest
-import yaml
 from helpers.identify_synth import KNOWN, MISSION, noisy
+from helpers.vehicle_trials import generate_with as _generate
 
 from uuvgen.identify import LaavIdentifier
 
 M_YAW, M_PITCH = 0.79, 1.25
 D_REF = math.radians(20.0)
-
-
-def _generate(directory, vehicle: dict, mission: dict):
-    from uuvgen.generate import generate, load_inputs
-
-    v, m = directory / "vehicle.yaml", directory / "mission.yaml"
-    v.write_text(yaml.safe_dump(vehicle, sort_keys=False))
-    m.write_text(yaml.safe_dump(mission, sort_keys=False))
-    return generate(load_inputs(m, vehicle=v, imu="none"))
 
 
 def _known() -> dict:

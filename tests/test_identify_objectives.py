@@ -19,8 +19,8 @@ from uuvgen.identify.objectives import (
 from uuvgen.identify.spans import Spans
 from uuvgen.model.channel import Dynamics, PiecewiseChannel, State
 
-#: the paper's gain law: no speed scaling, linear in the command
-PAPER_LAW = {"gain_speed_exponent": 0.0, "gain_command_exponent": 1.0}
+#: the paper's gain law (no speed scaling, linear in the command) and yaw (no zero)
+PAPER_LAW = {"gain_speed_exponent": 0.0, "gain_command_exponent": 1.0, "zero": 0.0}
 
 
 @pytest.mark.parametrize("zeta", [0.05, 0.4231, 0.999, 1.0, 1.0000001, 1.1098, 3.0])
@@ -116,7 +116,7 @@ def test_gain_trim_and_free_targets_are_solved_exactly():
     y, _ = _channel_signal(starts, targets, dyn, t)
     units = _units(starts, command=rudder, speed=speed)
     gain = ChannelProblem("yaw", Signal(t, y, None), units, t[-1], mode="gain", u_ref=u_ref,
-                          fixed={"gain_command_exponent": 1.0})
+                          fixed={"gain_command_exponent": 1.0, "zero": 0.0})
     ev = gain.evaluate(np.array([[0.4231, 1.235, n_true]]))
     assert ev["linear"][0] == pytest.approx(k_true, rel=1e-6)
     free = ChannelProblem("yaw", Signal(t, y, None), units, t[-1], mode="free",

@@ -74,6 +74,8 @@ def register(app: typer.Typer) -> None:
         sway_heave: bool = typer.Option(False, "--sway-heave", help="Also identify the sway "
                                         "and heave coefficients k_v, k_w from the logged v, w "
                                         "(least squares)."),
+        zero: bool = typer.Option(False, "--zero/--no-zero", help="Also identify Eq. 19's "
+                                  "yaw zero T3 (r = x + T3 x')."),
         population: int = typer.Option(50, "--population", help="DIGA population (Table 1: "
                                        "50)."),
         generations: int = typer.Option(200, "--generations", help="Generations (Table 1: "
@@ -153,7 +155,7 @@ def _identifier(o: dict[str, Any], optimizer: str, prior_vehicle: Any) -> Any:
         generations=o["generations"], crossover=o["crossover"], mutation=o["mutation"],
         vaccine=o["vaccine"], prior=prior_vehicle,
         use_commands=False if o["no_commands"] else "auto", channels=chans,
-        sway_heave=o["sway_heave"])
+        sway_heave=o["sway_heave"], zero=o["zero"])
 
 
 def _publish(ident: Any, trial: Path, output: Path, report: Path | None, plot: Path | None,

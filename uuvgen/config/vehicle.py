@@ -18,6 +18,7 @@ from uuvgen.config.base import Model
 from uuvgen.config.units import (
     Angle,
     Decay,
+    Duration,
     NaturalFrequency,
     PitchGain,
     RollTrim,
@@ -30,6 +31,9 @@ Zeta = float  # damping ratio, dimensionless
 #: the largest command exponent m a vehicle file may give (a fin's lift is at most
 #: quadratic in its angle well before stall; m = 4 is far beyond any physical law)
 COMMAND_EXPONENT_MAX = 4.0
+#: the largest yaw zero T3 (s): Eq. 19's zero is a lead much faster than the vehicle's
+#: slow yaw mode; 60 s is beyond any vehicle's
+ZERO_MAX_S = 60.0
 
 
 class Surge(Model):
@@ -123,10 +127,15 @@ class Yaw(_SpeedScaledGain):
         None, description="rudder saturation: |rudder| <= this; absent = unlimited")
     sway: SwayCoefficient = Field(
         0.0, description="k_v in the sway v = k_v u r through the water, s; 0 = none (paper)")
+    zero: Duration = Field(
+        0.0, description="T3, Eq. 19's zero: the yaw rate is r = x + T3 x' of the channel "
+        "state x (s); 0 = none (the paper's Eq. 20-21)")
 
     @model_validator(mode="after")
     def _limit(self):
         _check_limit(self.rudder_limit, "rudder")
+        if not 0.0 <= self.zero <= ZERO_MAX_S:
+            raise ValueError(f"zero (T3) must be in [0, {ZERO_MAX_S:g}] s (got {self.zero:g} s)")
         return self
 
 

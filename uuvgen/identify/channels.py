@@ -165,9 +165,9 @@ class PlaneFit:
 
 
 def fit_plane(run: Run, channel: str, signal: Signal, segs, switches, speed: SpeedSettings,
-              active: bool) -> PlaneFit:
-    """Yaw (rudder; K_dwz, xi_2, omega_n2, n) or pitch (stern plane; K_ds, xi_5, omega_n5,
-    n) over the channel's spans."""
+              active: bool, zero: bool = False) -> PlaneFit:
+    """Yaw (rudder; K_dwz, xi_2, omega_n2, n, m; with ``zero`` also Eq. 19's T3) or pitch
+    (stern plane; K_ds, xi_5, omega_n5, n, m) over the channel's spans."""
     t0, t1, ledger = run.t0, run.t1, run.ledger
     k = _PLANES[channel]
     seg_starts, seg_labels = segment_starts(segs, t0, t1)
@@ -190,6 +190,10 @@ def fit_plane(run: Run, channel: str, signal: Signal, segs, switches, speed: Spe
     u_ref, fit_exponent = _gain_law(channel, k, spans, mode, identifiable, why, t1, fixed,
                                     ledger)
     d_ref, fit_m = _command_law(channel, k, spans, mode, identifiable, why, t1, fixed, ledger)
+    fit_zero = channel == "yaw" and zero and identifiable
+    if channel == "yaw" and not fit_zero:
+        fixed["zero"] = ledger.prior["T_3"]
+        ledger.mark("T_3", False, why if zero else "not requested")
 
     def build(u: Spans) -> ChannelProblem:
         uu = u.copy_with_starts(u.start)
@@ -213,6 +217,8 @@ def fit_plane(run: Run, channel: str, signal: Signal, segs, switches, speed: Spe
         ledger.mark(k.exponent, True)
     elif ledger.params[k.exponent] != 0.0:
         ledger.params[k.u_ref] = u_ref
+    if fit_zero:
+        ledger.set({"T_3": v["zero"]})
     if fit_m:
         ledger.params[k.command_exponent] = v["gain_command_exponent"]
         ledger.params[k.d_ref] = d_ref
@@ -222,7 +228,8 @@ def fit_plane(run: Run, channel: str, signal: Signal, segs, switches, speed: Spe
     if identifiable:
         ledger.add_uncertainty(fit, {"zeta": k.zeta, "omega_n": k.omega_n,
                                      "gain_speed_exponent": k.exponent,
-                                     "gain_command_exponent": k.command_exponent},
+                                     "gain_command_exponent": k.command_exponent,
+                                     "zero": "T_3"},
                                linear=k.gain if mode == "gain" else None)
     turning = moving_spans(fit.spans, mode, seg_starts, seg_labels, k.moving, t1)
     return PlaneFit(fit.spans, ev["targets"][0], turning)

@@ -151,7 +151,7 @@ class LaavIdentifier(ParamsMixin):
                  use_commands: bool | str = "auto", refine_passes: int = 2,
                  onset_range_s: float = 10.0, gravity: float = G_DEFAULT,
                  channels: tuple[str, ...] = CHANNELS, segmenter=None,
-                 sway_heave: bool = False):
+                 sway_heave: bool = False, zero: bool = False):
         self.t_from = t_from
         self.t_to = t_to
         self.optimizer = optimizer
@@ -170,6 +170,7 @@ class LaavIdentifier(ParamsMixin):
         self.channels = channels
         self.segmenter = segmenter
         self.sway_heave = sway_heave
+        self.zero = zero
 
     # -----------------------------------------------------------------------------
     def _search(self, progress: Progress | None) -> Search:
@@ -225,7 +226,7 @@ class LaavIdentifier(ParamsMixin):
         # speed first: the others need its settings; the roll needs the yaw's
         speed = fit_speed(run, signals["speed"], segments.speed, cmds["speed"], "speed" in steps)
         yaw = fit_plane(run, "yaw", signals["yaw"], segments.horizontal, cmds["rudder"], speed,
-                        "yaw" in steps)
+                        "yaw" in steps, zero=bool(self.zero))
         fit_plane(run, "pitch", signals["pitch"], segments.vertical, cmds["stern"], speed,
                   "pitch" in steps)
         fit_roll(run, signals["roll"], yaw, speed, "roll" in steps, self.gravity)

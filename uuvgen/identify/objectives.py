@@ -99,6 +99,25 @@ def _ranges(starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
     return np.cumsum(out)
 
 
+def step_and_free(zeta, omega_n, tau, y0, v0, t3=None) -> tuple[np.ndarray, np.ndarray]:
+    """h, f of the module doc: the response on a span is T h + f, elementwise over
+    broadcastable arrays. With Eq. 19's zero (``t3`` = T3, s) the signal is r = x + T3 x'
+    of the channel state x; x starts from x0 = y0 - T3 v0, x0' = v0 (the trial's value y0
+    and rate v0 at the span's start: exact when the state before it is settled, x'' = 0),
+    and with h' = wn^2 S, a' = -wn^2 S, S' = C - sigma S (a = C + sigma S)
+
+        h_z = h + T3 wn^2 S,   f_z = x0 (a - T3 wn^2 S) + x0' (S + T3 (C - sigma S))
+    """
+    c, s = transition(zeta, omega_n, tau)
+    sg = np.asarray(zeta, float) * np.asarray(omega_n, float)
+    a = c + sg * s
+    if t3 is None:
+        return 1.0 - a, y0 * a + v0 * s
+    lead = t3 * np.asarray(omega_n, float) ** 2 * s
+    x0 = y0 - t3 * v0
+    return 1.0 - a + lead, x0 * (a - lead) + v0 * (s + t3 * (c - sg * s))
+
+
 @dataclass(frozen=True)
 class Param:
     """A nonlinear parameter searched by the optimisers: bounds from its physical meaning;
@@ -302,7 +321,8 @@ class ChannelProblem:
             w = np.where(self.turning_s[None, :], w, v["recovery_omega_n"][:, None])
         return z, w
 
-    def _basis(self, z: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _basis(self, z: np.ndarray, w: np.ndarray, t3: np.ndarray | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
         """h, f of the module doc on every sample, (P, M). Samples whose transient has
         decayed below rounding for every candidate skip the transcendental functions."""
         p = max(z.shape[0], w.shape[0])
@@ -318,16 +338,23 @@ class ChannelProblem:
             cols = np.flatnonzero(live) if not live.all() else slice(None)
             zz = z if z.shape[1] == 1 else z[:, cols]
             ww = w if w.shape[1] == 1 else w[:, cols]
-            sg = zz * ww
-            c, s = transition(zz, ww, self.tau[cols][None, :])
-            a = c + sg * s
-            h[:, cols] = 1.0 - a
-            f[:, cols] = self.y0_s[cols][None, :] * a + self.v0_s[cols][None, :] * s
+            h[:, cols], f[:, cols] = step_and_free(
+                zz, ww, self.tau[cols][None, :], self.y0_s[cols][None, :],
+                self.v0_s[cols][None, :], t3)
         return h, f
+
+    def _zero(self, v: dict[str, np.ndarray]) -> np.ndarray | None:
+        """(P, 1) T3 of Eq. 19's zero, or None when the channel has none (or all are 0:
+        the paper's response, computed as before)."""
+        z = v.get("zero")
+        if z is None or not np.any(z != 0.0):
+            return None
+        return np.asarray(z, float)[:, None]
 
     def basis(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """h, f of the module doc (P, M) for a population ``theta`` (P, d)."""
-        return self._basis(*self._dynamics(self.full(theta)))
+        v = self.full(theta)
+        return self._basis(*self._dynamics(v), self._zero(v))
 
     def _sum(self, x: np.ndarray) -> np.ndarray:
         """Per-unit sums of (P, M) -> (P, K) (0 for empty units)."""
@@ -359,7 +386,7 @@ class ChannelProblem:
         (gain, trim or NaN) of a population ``theta`` (P, d) in physical units."""
         v = self.full(theta)
         z, w = self._dynamics(v)
-        h, f = self._basis(z, w)
+        h, f = self._basis(z, w, self._zero(v))
         d = self.y[None, :] - f
         p = h.shape[0]
         lin = np.full(p, np.nan)
@@ -434,10 +461,8 @@ class ChannelProblem:
                 turn = self.turning_s[live_idx][None, :]
                 zz = np.where(turn, zz, v["recovery_zeta"][:, None])
                 ww = np.where(turn, ww, v["recovery_omega_n"][:, None])
-            cc, ss = transition(zz, ww, tau[None, :])
-            aa = cc + (zz * ww) * ss
-            h = 1.0 - aa
-            f = self.y0_s[live_idx][None, :] * aa + self.v0_s[live_idx][None, :] * ss
+            h, f = step_and_free(zz, ww, tau[None, :], self.y0_s[live_idx][None, :],
+                                 self.v0_s[live_idx][None, :], self._zero(v))
             d = self.y[live_idx][None, :] - f
         else:
             h = f = d = np.zeros((p, 0))
@@ -517,7 +542,11 @@ class ChannelProblem:
         turning = bool(self.spans.turning[j]) or self.channel != "roll"
         z = v["zeta"] if turning else v["recovery_zeta"]
         w = v["omega_n"] if turning else v["recovery_omega_n"]
-        c, s = transition(z, w, np.maximum(t - start, 0.0))
+        tau = np.maximum(t - start, 0.0)
+        if v.get("zero"):
+            h, f = step_and_free(z, w, tau, y0, v0, v["zero"])
+            return target * h + f
+        c, s = transition(z, w, tau)
         sg = z * w
         e0 = y0 - target
         return target + c * e0 + s * (sg * e0 + v0)

@@ -57,15 +57,18 @@ _DEG = RAD2DEG
 RETARGETED = PlanPrecision(speed=5, yaw_rate=6, pitch=5, trim=False)
 
 
-def _step(dyn: Dynamics, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit step response from rest and its integral at ``tau`` (0 for tau < 0)."""
+def _step(dyn: Dynamics, tau: np.ndarray, zero: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Unit step response from rest and its integral at ``tau`` (0 for tau < 0). With
+    Eq. 19's zero (``zero`` = T3) the response is x + T3 x' and its integral int x + T3 x."""
     out_y = np.zeros_like(tau)
     out_i = np.zeros_like(tau)
     m = tau > 0
     if m.any():
         order = np.argsort(tau[m])
         tt = tau[m][order]
-        y, _, integ = free_response(dyn, 1.0, State(0.0, 0.0), tt)
+        y, dy, integ = free_response(dyn, 1.0, State(0.0, 0.0), tt)
+        if zero != 0.0:
+            y, integ = y + zero * dy, integ + zero * y
         yy = np.empty_like(y)
         ii = np.empty_like(integ)
         yy[order] = y
@@ -75,16 +78,17 @@ def _step(dyn: Dynamics, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return out_y, out_i
 
 
-def _basis(dyn: Dynamics, t: np.ndarray, starts: np.ndarray, end: float):
+def _basis(dyn: Dynamics, t: np.ndarray, starts: np.ndarray, end: float, zero: float = 0.0):
     """(N, K) responses to a unit target on each segment, and their integrals from
-    starts[0]."""
+    starts[0] (``zero``: T3 of Eq. 19, the yaw channel's)."""
     k = len(starts)
     ends = np.r_[starts[1:], end]
     val = np.empty((len(t), k))
     integ = np.empty((len(t), k))
     for j in range(k):
-        y0, i0 = _step(dyn, t - starts[j])
-        y1, i1 = _step(dyn, t - ends[j]) if j + 1 < k else (np.zeros_like(t), np.zeros_like(t))
+        y0, i0 = _step(dyn, t - starts[j], zero)
+        y1, i1 = _step(dyn, t - ends[j], zero) if j + 1 < k else (np.zeros_like(t),
+                                                                  np.zeros_like(t))
         val[:, j] = y0 - y1
         integ[:, j] = i0 - i1
     return val, integ
@@ -163,14 +167,18 @@ def retarget_plan(plan: Plan, trajectory: Trajectory, vehicle: Vehicle, *,
     if all(seg.yaw_rate is not None for seg in segs):
         yaw = Dynamics(vehicle.yaw.zeta, vehicle.yaw.omega_n)
         prior = np.array([seg.yaw_rate for seg in segs])
-        for r, v in zip(rows, _fit_yaw_rates(yaw, obs, span, prior, w, ridge), strict=True):
+        fitted = _fit_yaw_rates(yaw, obs, span, prior, w, ridge, vehicle.yaw.zero)
+        for r, v in zip(rows, fitted, strict=True):
             r["yaw_rate"] = f"{v * _DEG:.{p.yaw_rate}f} deg/s"
     if all(seg.pitch is not None for seg in segs):
         pitch = Dynamics(vehicle.pitch.zeta, vehicle.pitch.omega_n)
         u_model = PiecewiseChannel(span.starts, speeds, [surge] * len(span.starts),
                                    State(start.speed, 0.0)).evaluate(obs.t)[0]
         prior = np.array([seg.pitch for seg in segs])
-        sol = _fit_pitches(pitch, obs, span, u_model, prior, w, ridge, vehicle.pitch.heave)
+        sway = _sway_depth_rate(doc, vehicle, obs.t - span.starts[0]) \
+            if vehicle.yaw.sway != 0.0 else None
+        sol = _fit_pitches(pitch, obs, span, u_model, prior, w, ridge, vehicle.pitch.heave,
+                           sway)
         for r, v in zip(rows, sol, strict=True):
             r["pitch"] = f"{v * _DEG:.{p.pitch}f} deg"
     return replace(validated_plan(doc, RETARGETED, "retargeted plan"), current=plan.current)
@@ -225,9 +233,10 @@ def _fit_speeds(surge: Dynamics, obs: _Samples, span: _Span, prior: np.ndarray,
 
 
 def _fit_yaw_rates(yaw: Dynamics, obs: _Samples, span: _Span, prior: np.ndarray,
-                   w: dict[str, float], ridge: float) -> np.ndarray:
-    """Yaw-rate targets (rad/s) fitted to the heading and the heading rate."""
-    val, integ = _basis(yaw, obs.t, span.starts, span.end)
+                   w: dict[str, float], ridge: float, zero: float = 0.0) -> np.ndarray:
+    """Yaw-rate targets (rad/s) fitted to the heading and the heading rate (``zero``: the
+    vehicle's Eq. 19 zero T3, s)."""
+    val, integ = _basis(yaw, obs.t, span.starts, span.end, zero)
     psi = obs.psi
     # the plan's heading is the trial's at t0; match the unwrapped branch
     psi0 = psi[0] + ((span.start.heading - psi[0] + math.pi) % (2 * math.pi) - math.pi)
@@ -235,13 +244,29 @@ def _fit_yaw_rates(yaw: Dynamics, obs: _Samples, span: _Span, prior: np.ndarray,
                   prior, ridge, w["yaw_rate"])
 
 
+def _sway_depth_rate(doc: dict[str, Any], vehicle: Vehicle, tau: np.ndarray) -> np.ndarray:
+    """The sway's part of the depth rate, v sin(phi) cos(theta) ~ k_v u r sin(phi), of
+    ``vehicle`` flying the plan ``doc`` (its speed settings and yaw-rate targets already
+    retargeted) at ``tau`` (s from the plan's start): a turning vehicle that sideslips
+    (v = k_v u r) and rolls (phi) climbs or sinks by it, millimetres per second that add
+    up to metres over hours if the pitch targets do not compensate."""
+    from uuvgen.model.laav import LaavMotion, command_table
+    from uuvgen.nav.earth import G_PAPER
+
+    mission = validated_plan(doc, RETARGETED, "retargeted plan").mission
+    table = command_table(mission, vehicle, G_PAPER, source="retargeted plan")
+    s = LaavMotion(table, vehicle, mission.start).evaluate(np.clip(tau, 0.0, None))
+    return vehicle.yaw.sway * s.u * s.dheading * np.sin(s.roll)
+
+
 def _fit_pitches(pitch: Dynamics, obs: _Samples, span: _Span, u_model: np.ndarray,
                  prior: np.ndarray, w: dict[str, float], ridge: float,
-                 heave: float = 0.0) -> np.ndarray:
+                 heave: float = 0.0, sway: np.ndarray | None = None) -> np.ndarray:
     """Pitch targets (rad) fitted to the pitch and the depth, the depth rate
     -u sin(theta) linearised about the previous solution (two Gauss-Newton passes). A
     vehicle with heave w = k_w u theta (``heave`` = k_w) has the depth rate
-    -u (sin(theta) - k_w theta cos(theta)) (roll neglected: cos(roll) ~ 1)."""
+    -u (sin(theta) - k_w theta cos(theta)) (roll neglected: cos(roll) ~ 1); one with sway
+    adds v sin(phi) cos(theta), given per sample as ``sway`` (``_sway_depth_rate``)."""
     t, starts = obs.t, span.starts
     free = PiecewiseChannel(starts, np.zeros(len(starts)), [pitch] * len(starts),
                             State(span.start.pitch, 0.0)).evaluate(t)
@@ -259,6 +284,8 @@ def _fit_pitches(pitch: Dynamics, obs: _Samples, span: _Span, u_model: np.ndarra
             dg = np.cos(th_c) - heave * (np.cos(th_c) - th_c * np.sin(th_c))
         cw = u_model * dg
         const_rate = -u_model * (g - dg * th_c) - cw * free[0]
+        if sway is not None:
+            const_rate = const_rate + sway * np.cos(th_c)
         # integrals over sample intervals: the exact integral of the basis times the
         # interval's mean weight
         d_int = np.diff(integ, axis=0)

@@ -134,6 +134,18 @@ class PiecewiseChannel:
         self.segment_states = states
         self.segment_integrals = np.array(integrals)
 
+    def second_derivative(self, t: np.ndarray, y: np.ndarray, dy: np.ndarray,
+                          side: str = "right") -> np.ndarray:
+        """y'' = wn^2 (T_k - y) - 2 xi wn y' (Eq. 1) at sorted times ``t`` from the value
+        ``y`` and rate ``dy`` there (``evaluate``); it jumps at a segment start, where
+        ``side`` picks the limit from the right (the new segment) or the left."""
+        t = np.asarray(t, dtype=float)
+        k = np.searchsorted(self.starts, t, side="right" if side == "right" else "left") - 1
+        k = np.clip(k, 0, len(self.starts) - 1)
+        zeta = np.array([d.zeta for d in self.dynamics])[k]
+        wn = np.array([d.omega_n for d in self.dynamics])[k]
+        return wn * wn * (self.targets[k] - y) - 2.0 * zeta * wn * dy
+
     def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Value, rate and integral from ``starts[0]`` at sorted times ``t`` (s)."""
         t = np.asarray(t, dtype=float)

@@ -3,15 +3,18 @@
 | channel          | paper      | target on a segment                      | dynamics            |
 |------------------|------------|------------------------------------------|---------------------|
 | surge speed u    | Eq. 7-8    | the speed setting                        | xi_1, wn_1 (over)   |
-| yaw rate r       | Eq. 21-22  | K_dwz(u) * rudder                        | xi_2, wn_2          |
+| yaw rate r       | Eq. 19-22  | K_dwz(u, rudder) (gain law)              | xi_2, wn_2 (+ T3)   |
 | roll phi         | Eq. 24-27  | atan(r u / g) + c u^2 (Eq. 26 + trim)    | turning xi_3, wn_3; |
 |                  |            |                                          | recovery xi_4, wn_4 |
-| pitch theta      | Eq. 32-33  | K_ds(u) * stern plane                    | xi_5, wn_5          |
+| pitch theta      | Eq. 32-33  | K_ds(u, stern plane) (gain law)          | xi_5, wn_5          |
 
 Targets use the segment's steady values (speed setting u, steady yaw rate r), so each
 channel is a closed-form piecewise second-order response (``channel.PiecewiseChannel``) and
 the whole motion is known exactly at any time. Heading is psi0 + int r dt (r taken as
-heading rate; manual: model/index.md), also in closed form. Sway and heave through the water
+heading rate; manual: model/index.md), also in closed form. A yaw zero T3 (Eq. 19, which the
+paper drops as Eq. 20; beyond the paper, 0 by default) makes the yaw rate r = x + T3 x' of
+the channel state x, still in closed form (x'' from Eq. 1). The gain law is
+K(u) delta for the paper's vehicle, K (u/u_ref)^n d_ref sign(delta) |delta/d_ref|^m in general. Sway and heave through the water
 (beyond the paper, 0 by default) follow the channels: v = k_v u r, w = k_w u theta.
 """
 
@@ -124,6 +127,7 @@ class LaavMotion:
         self.heading0 = start.heading
         self.k_v = vehicle.yaw.sway      # v = k_v u r (s)
         self.k_w = vehicle.pitch.heave   # w = k_w u theta
+        self.t3 = vehicle.yaw.zero       # r = x + T3 x' (Eq. 19's zero), s
         self.surge = PiecewiseChannel(c.t, c.speed, [surge] * n, State(start.speed, 0.0))
         self.yaw = PiecewiseChannel(c.t, c.yaw_rate, [yaw] * n, State(0.0, 0.0))
         self.pitch = PiecewiseChannel(c.t, c.pitch, [pitch] * n, State(start.pitch, 0.0))
@@ -146,12 +150,21 @@ class LaavMotion:
         return max(max(d.omega_n for d in ch.dynamics)
                    for ch in (self.surge, self.yaw, self.roll, self.pitch))
 
-    # Every channel is C1 and the IMU depends on first derivatives only: no one-sided limits.
-    continuous_rates = True
+    @property
+    def continuous_rates(self) -> bool:
+        """Every channel is C1 and the IMU depends on first derivatives only, so no one-sided
+        limits are needed, except with both Eq. 19's zero and sway: r = x + T3 x' is only
+        C0 (its rate jumps with x''), and so is dv/dt = k_v (u' r + u r')."""
+        return not (self.t3 != 0.0 and self.k_v != 0.0)
 
     def evaluate(self, t: np.ndarray, side: Side = "right") -> MotionSample:
         u, du, _ = self.surge.evaluate(t)
         r, dr, psi = self.yaw.evaluate(t)
+        if self.t3 != 0.0:
+            # Eq. 19's zero: the yaw rate is r = x + T3 x' of the channel state x, so
+            # r' = x' + T3 x'' and the heading int r = int x + T3 (x - x(0)), x(0) = 0
+            ddx = self.yaw.second_derivative(t, r, dr, side)
+            r, dr, psi = r + self.t3 * dr, dr + self.t3 * ddx, psi + self.t3 * r
         phi, dphi, _ = self.roll.evaluate(t)
         theta, dtheta, _ = self.pitch.evaluate(t)
         v = dv = w = dw = None

@@ -67,6 +67,8 @@ EXPONENT = (-1.0, 4.0)
 # command exponents m (steady response ~ |command|^m): from strongly sublinear (a fin
 # stalling, m = 0.2) to quadratic-and-beyond
 COMMAND_EXPONENT = (0.2, 2.5)
+# Eq. 19's zero T3 (s): none up to a lead of several seconds
+ZERO_S = (0.0, 10.0)
 
 Kind = Literal["dynamics", "derived", "reference", "limit", "kinematic"]
 
@@ -173,6 +175,8 @@ PARAMETERS: tuple[ParamSpec, ...] = (
     _p("pitch_gain_reference_speed", "pitch_gain_reference_speed", "u_ref,θ",
        "pitch gain reference speed", "pitch", "pitch.gain_reference_speed", "m/s", "m/s",
        kind="reference", optional="pitch_gain_speed_exponent", digits=4),
+    _p("yaw_zero", "T_3", "T3", "yaw zero time constant (Eq. 19: r = x + T3 x')", "yaw",
+       "yaw.zero", "s", "s", bounds=ZERO_S, fit_name="zero", optional="yaw_zero"),
     _p("yaw_gain_command_exponent", "yaw_gain_command_exponent", "m_ψ",
        "yaw gain command exponent", "yaw", "yaw.gain_command_exponent", "1", "",
        bounds=COMMAND_EXPONENT, fit_name="gain_command_exponent",
@@ -268,6 +272,7 @@ class LaavParams:
     yaw_gain_reference_speed: float | None = None
     pitch_gain_speed_exponent: float = 0.0
     pitch_gain_reference_speed: float | None = None
+    yaw_zero: float = 0.0
     yaw_gain_command_exponent: float = 1.0
     yaw_gain_reference_command: float | None = None
     pitch_gain_command_exponent: float = 1.0
