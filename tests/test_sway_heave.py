@@ -11,7 +11,7 @@ from helpers import TABLE2
 
 from uuvgen.check import differences, strapdown
 from uuvgen.generate import generate, load_inputs
-from uuvgen.identify.kinematic import fit_sway_heave, regress
+from uuvgen.identify.kinematic import fit_sway_heave, fit_track, regress
 from uuvgen.identify.signals import channel_signals
 from uuvgen.model.params import LaavParams
 from uuvgen.nav.rotation import dcm_nb
@@ -103,13 +103,59 @@ def test_regression_recovers_known_coefficients_within_3_percent(make_mission, k
     assert 0 <= stderr["k_v"] < 0.01 * abs(k_v) and 0 <= stderr["k_w"] < 0.01 * abs(k_w)
 
 
-def test_without_logged_v_w_the_coefficients_stay_and_a_note_says_so(make_mission):
-    traj = run(make_mission, vehicle())
+def _without_v_w(traj):
+    out = copy.deepcopy(traj)
+    out.nav.vel_b = out.nav.vel_b.copy()
+    out.nav.vel_b[:, 1:] = 0.0
+    return out
+
+
+def _fit(traj):
     n = len(traj.nav.t)
     signals, _ = channel_signals(traj, 0, n)
-    values, stderr, notes = fit_sway_heave(traj, 0, n, signals)
+    return fit_sway_heave(traj, 0, n, signals)
+
+
+@pytest.mark.parametrize("k_v, k_w", [(K_V, K_W), (0.3, -0.05)])
+def test_without_logged_v_w_the_track_and_depth_give_them_within_3_percent(make_mission,
+                                                                           k_v, k_w):
+    values, stderr, notes = _fit(_without_v_w(run(make_mission, vehicle(k_v, k_w))))
+    assert values["k_v"] == pytest.approx(k_v, rel=0.03)
+    assert values["k_w"] == pytest.approx(k_w, rel=0.03)
+    assert 0 < stderr["k_v"] < 0.03 * abs(k_v) and 0 < stderr["k_w"] < 0.03 * abs(k_w)
+    assert len(notes) == 2 and all("estimated from the track and depth" in n for n in notes)
+
+
+def test_in_a_current_an_over_ground_body_velocity_is_not_taken_for_sway(make_mission):
+    """Trial K logs u, v, w over ground: v then holds the current's projection. The track's
+    joint estimate separates the current (within 1 cm/s) and the coefficients (3 %)."""
+    current = {"north": "-0.125 m/s", "east": "0.2165 m/s"}
+    path = make_mission(MANOEUVRES + [{"duration": "150 s", "rudder": "-25 deg"},
+                                      {"duration": "100 s", "rudder": "0 deg"}],
+                        vehicle=vehicle(K_V, K_W), current=current)
+    traj = generate(load_inputs(path, imu="none"))
+    nav = traj.nav
+    nav.vel_b = np.einsum("nji,nj->ni", dcm_nb(nav.att), nav.vel_n)   # over ground, like K
+    n = len(nav.t)
+    signals, _ = channel_signals(traj, 0, n)
+    track = fit_track(traj, 0, n, signals)
+    assert track is not None and track.current_significant
+    assert abs(track.values["c_N"] + 0.125) < 0.01 and abs(track.values["c_E"] - 0.2165) < 0.01
+    values, _, notes = fit_sway_heave(traj, 0, n, signals)
+    assert values["k_v"] == pytest.approx(K_V, rel=0.03)
+    assert values["k_w"] == pytest.approx(K_W, rel=0.03)
+    assert any("shows a current" in note for note in notes)
+    # the logged regression would have been fooled by the current's projection
+    k_logged, _ = regress(signals["speed"].y * signals["yaw"].y, nav.vel_b[:, 1])
+    assert abs(k_logged / K_V - 1) > 0.03
+
+
+def test_a_straight_level_run_determines_neither_and_a_note_says_so(make_mission):
+    path = make_mission([{"duration": "300 s", "speed": "2 m/s"}], vehicle=vehicle())
+    values, stderr, notes = _fit(generate(load_inputs(path, imu="none")))
     assert values == {} and stderr == {}
     assert len(notes) == 2 and "k_v" in notes[0] and "k_w" in notes[1]
+    assert all("kept from the prior" in n for n in notes)
 
 
 def test_regress_through_the_origin_and_its_standard_error():

@@ -1,27 +1,55 @@
 """Sway and heave through the water: v = k_v u r, w = k_w u theta (``yaw.sway``,
 ``pitch.heave``; beyond the paper, which takes V^b = [u, 0, 0]).
 
-Both are linear in their coefficient, so with v, w logged (``/nav/vel_b`` through the water)
-the estimator is the least-squares regression through the origin of v on u r (r the heading
-rate, the yaw channel's state) and of w on u theta, over the window:
+Two estimators, both linear in the coefficients:
+
+**From the logged v, w** (``/nav/vel_b``, through the water): the least-squares regression
+through the origin of v on u r (r the heading rate, the yaw channel's state) and of w on
+u theta, over the window:
 
     k = sum(x y) / sum(x x),   se(k) = sqrt(sum(res^2) / (n - 1) / sum(x x))
 
 (the white-residual standard error; residuals of a logged trial are correlated, so it is a
-lower bound). Without logged v, w the coefficients stay at the prior's and a note says so
-(a track- and depth-based estimate is not attempted).
+lower bound).
+
+**From the track and depth** (``vel_n`` over ground and the attitude; no v, w needed): the
+velocity over ground is V^n = x u + y v + z w + c, with x, y, z the body axes in the n
+frame (from roll, pitch, heading) and c = [c_N, c_E, 0] a steady current. The projection
+P = I - x x^T removes the unknown surge u, and P y = y, P z = z, so every sample gives
+
+    P V^n = P[:, :2] c + k_v (u r) y + k_w (u theta) z
+
+three equations (rank 2) in (c_N, c_E, k_v, k_w), solved jointly by least squares, u being
+x . (V^n - c) (two passes, from c = 0). The vertical row is the depth rate: it is what
+identifies k_w, the cross-track rows k_v. Standard errors by the sandwich, each component's
+residual variance inflated by (1 + rho) / (1 - rho) for its lag-1 autocorrelation rho.
+
+**Which one** (``fit_sway_heave``): a term whose v (w) the trial logs takes the logged
+regression, unless the track shows a current (its speed above 3 sigma and 1 cm/s): then a
+logged body velocity may be over ground (trial K's is) and the track's estimate, which
+separates the current, is used; a term the trial does not log takes the track's estimate.
+A track estimate is used only when significant (|k| > 3 se), else the prior's is kept.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from uuvgen.identify.signals import Signal
+from uuvgen.nav.rotation import dcm_nb
 
 #: (key, body axis, regressor channel)
 TERMS = (("k_v", 1, "yaw"), ("k_w", 2, "pitch"))
+#: a current is significant above this many standard errors and ``MIN_CURRENT_MPS``
+CURRENT_SIGMAS = 3.0
+MIN_CURRENT_MPS = 0.01
+#: a track estimate is used only when it exceeds this many standard errors
+SIGNIFICANT_SIGMAS = 3.0
+#: the track's normal matrix must be better conditioned than this
+MAX_CONDITION = 1e12
 
 
 def regress(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
@@ -36,26 +64,118 @@ def regress(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
     return k, math.sqrt(float(np.dot(res, res)) / (len(x) - 1) / sxx)
 
 
+def _inflation(r: np.ndarray) -> float:
+    """(1 + rho) / (1 - rho) for the lag-1 autocorrelation rho of ``r`` (>= 1)."""
+    r = r - r.mean()
+    den = float(r @ r)
+    if len(r) < 3 or den == 0.0:
+        return 1.0
+    rho = min(max(float(r[1:] @ r[:-1]) / den, 0.0), 0.999)
+    return (1.0 + rho) / (1.0 - rho)
+
+
+@dataclass(frozen=True)
+class TrackFit:
+    """The track's joint estimate: current (m/s, north/east), k_v (s), k_w, and their
+    standard errors (same keys, ``se``)."""
+
+    values: dict[str, float]
+    se: dict[str, float]
+    samples: int
+
+    @property
+    def current_speed(self) -> float:
+        return math.hypot(self.values["c_N"], self.values["c_E"])
+
+    @property
+    def current_significant(self) -> bool:
+        s = self.current_speed
+        sig = max(self.se["c_N"], self.se["c_E"]) if s < 1e-12 else math.hypot(
+            self.values["c_N"] * self.se["c_N"], self.values["c_E"] * self.se["c_E"]) / s
+        return s > max(CURRENT_SIGMAS * sig, MIN_CURRENT_MPS)
+
+
+def fit_track(trajectory, i0: int, i1: int, signals: dict[str, Signal]) -> TrackFit | None:
+    """The joint least squares of the module doc over samples ``[i0, i1)``; None when the
+    window cannot determine it (too few samples, no turn, one heading)."""
+    nav = trajectory.nav
+    vel = np.asarray(nav.vel_n, float)[i0:i1]
+    att = np.asarray(nav.att, float)[i0:i1]
+    r = signals["yaw"].y
+    theta = signals["pitch"].y
+    ok = np.isfinite(vel).all(axis=1) & np.isfinite(att).all(axis=1) & np.isfinite(r) \
+        & np.isfinite(theta)
+    if ok.sum() < 10:
+        return None
+    vel, att, r, theta = vel[ok], att[ok], r[ok], theta[ok]
+    c_nb = dcm_nb(att)                       # body -> n: columns x, y, z
+    x, y, z = c_nb[:, :, 0], c_nb[:, :, 1], c_nb[:, :, 2]
+    p = np.eye(3)[None] - x[:, :, None] * x[:, None, :]
+    b = np.einsum("kij,kj->ki", p, vel)
+    c = np.zeros(3)
+    beta = np.zeros(4)
+    for _ in range(2):
+        u = np.einsum("ki,ki->k", x, vel - c)
+        a = np.concatenate([p[:, :, :2], (u * r)[:, None, None] * y[:, :, None],
+                            (u * theta)[:, None, None] * z[:, :, None]], axis=2)   # (n, 3, 4)
+        ata = np.einsum("kia,kib->ab", a, a)
+        if not np.all(np.isfinite(ata)) or np.linalg.cond(ata) > MAX_CONDITION:
+            return None
+        beta = np.linalg.solve(ata, np.einsum("kia,ki->a", a, b))
+        c = np.array([beta[0], beta[1], 0.0])
+    res = b - np.einsum("kia,a->ki", a, beta)
+    s = np.sqrt([_inflation(res[:, i]) for i in range(3)])
+    rs = res * s[None, :]
+    meat = np.einsum("kia,ki,kj,kjb->ab", a, rs, rs, a)
+    inv = np.linalg.inv(ata)
+    cov = inv @ meat @ inv
+    keys = ("c_N", "c_E", "k_v", "k_w")
+    return TrackFit({k: float(v) for k, v in zip(keys, beta, strict=True)},
+                    {k: float(math.sqrt(max(cov[i, i], 0.0))) for i, k in enumerate(keys)},
+                    int(len(vel)))
+
+
 def fit_sway_heave(trajectory, i0: int, i1: int, signals: dict[str, Signal]
                    ) -> tuple[dict[str, float], dict[str, float], list[str]]:
-    """(values, standard errors, notes) of k_v (s) and k_w (1) over samples ``[i0, i1)``,
-    from the logged v, w and the channel signals (speed u, heading rate r, pitch theta)."""
+    """(values, standard errors, notes) of k_v (s) and k_w (1) over samples ``[i0, i1)``:
+    from the logged v, w, or from the track (module doc: which one)."""
     nav = trajectory.nav
     vel_b = None if nav.vel_b is None else np.asarray(nav.vel_b, float)[i0:i1]
     u = signals["speed"].y
     values: dict[str, float] = {}
     stderr: dict[str, float] = {}
     notes: list[str] = []
+    track = fit_track(trajectory, i0, i1, signals)
+    current = track is not None and track.current_significant
+    if current:
+        assert track is not None
+        notes.append(
+            f"sway/heave: the track shows a current of ({track.values['c_N']:+.3f}, "
+            f"{track.values['c_E']:+.3f}) m/s north/east (se {track.se['c_N']:.3f}, "
+            f"{track.se['c_E']:.3f}): k_v, k_w are estimated from the track with it, not "
+            "from a logged body velocity (which may be over ground)")
     for key, axis, channel in TERMS:
         name = "sway v" if axis == 1 else "heave w"
         y = None if vel_b is None else vel_b[:, axis]
-        if y is None or not np.isfinite(y).any() or not np.any(y != 0.0):
-            notes.append(f"the trial logs no {name} (/nav/vel_b): {key} is kept from the prior")
+        logged = y is not None and np.isfinite(y).any() and np.any(y != 0.0)
+        if logged and not current:
+            assert y is not None
+            k, se = regress(u * signals[channel].y, y)
+            if math.isfinite(k):
+                values[key], stderr[key] = k, se
+                continue
+        if track is not None and math.isfinite(track.values[key]):
+            k, se = track.values[key], track.se[key]
+            why = ("" if logged else f"the trial logs no {name} (/nav/vel_b): ")
+            if abs(k) > SIGNIFICANT_SIGMAS * se:
+                values[key], stderr[key] = k, se
+                notes.append(f"{why}{key} is estimated from the track and depth (vel_n, "
+                             "attitude)")
+            else:
+                notes.append(f"{why}the track's {key} = {k:.4g} +- {se:.2g} is not "
+                             f"significant (< {SIGNIFICANT_SIGMAS:g} se): kept from the prior")
             continue
-        k, se = regress(u * signals[channel].y, y)
-        if not math.isfinite(k):
-            notes.append(f"the window has no {'turn' if axis == 1 else 'pitch'}: {key} is kept "
-                         "from the prior")
-            continue
-        values[key], stderr[key] = k, se
+        what = "turn" if axis == 1 else "pitch"
+        notes.append(f"the window determines no {name} (no logged {name}; the track has no "
+                     f"{what} or heading change to identify it): {key} is kept from the prior")
     return values, stderr, notes

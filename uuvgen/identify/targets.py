@@ -155,7 +155,8 @@ def retarget_plan(plan: Plan, trajectory: Trajectory, vehicle: Vehicle, *,
             cur = seg.speed
         speeds_l.append(cur)
     speeds = np.asarray(speeds_l)
-    obs = _samples(trajectory, span, max_rate_hz, plan.mission.current)
+    obs = _samples(trajectory, span, max_rate_hz, plan.mission.current,
+                   along_body=vehicle.yaw.sway != 0.0 or vehicle.pitch.heave != 0.0)
     doc = plan_document(plan)
     rows = doc["segments"]
     p = RETARGETED
@@ -185,9 +186,12 @@ def retarget_plan(plan: Plan, trajectory: Trajectory, vehicle: Vehicle, *,
 
 
 def _samples(trajectory: Trajectory, span: _Span, max_rate_hz: float,
-             current: Any = None) -> _Samples:
+             current: Any = None, along_body: bool = False) -> _Samples:
     """The trial's samples inside the plan's span, decimated to ``max_rate_hz``. With the
-    plan's ``current`` the speed is through the water, x . (V^n - c) (x the body axis)."""
+    plan's ``current`` the speed is through the water, x . (V^n - c) (x the body axis);
+    for a vehicle with sway or heave (``along_body``) it is x . V^n without a current: the
+    surge u, not |V^n| = sqrt(u^2 + v^2 + w^2), which would make the vehicle's own
+    sideslip count twice."""
     nav = trajectory.nav
     t_all = np.asarray(nav.t, float)
     sel = (t_all >= span.starts[0] - 1e-9) & (t_all <= span.end + 1e-9)
@@ -206,10 +210,10 @@ def _samples(trajectory: Trajectory, span: _Span, max_rate_hz: float,
     else:
         rate = np.gradient(psi, t)
     vel = np.asarray(nav.vel_n, float)[idx]
-    if current is None:
+    if current is None and not along_body:
         speed = np.linalg.norm(vel, axis=1)
     else:
-        north, east = current.n_e
+        north, east = current.n_e if current is not None else (0.0, 0.0)
         speed = np.sum(heading_axis(att) * (vel - [north, east, 0.0]), axis=1)
     return _Samples(t=t, psi=psi, rate=rate, theta=att[:, 1],
                     depth=np.asarray(nav.depth, float)[idx], speed=speed)

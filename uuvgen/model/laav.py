@@ -13,9 +13,10 @@ channel is a closed-form piecewise second-order response (``channel.PiecewiseCha
 the whole motion is known exactly at any time. Heading is psi0 + int r dt (r taken as
 heading rate; manual: model/index.md), also in closed form. A yaw zero T3 (Eq. 19, which the
 paper drops as Eq. 20; beyond the paper, 0 by default) makes the yaw rate r = x + T3 x' of
-the channel state x, still in closed form (x'' from Eq. 1). The gain law is
-K(u) delta for the paper's vehicle, K (u/u_ref)^n d_ref sign(delta) |delta/d_ref|^m in general. Sway and heave through the water
-(beyond the paper, 0 by default) follow the channels: v = k_v u r, w = k_w u theta.
+the channel state x, still in closed form (x'' from Eq. 1). The gain law is K(u) delta for
+the paper's vehicle, K (u/u_ref)^n d_ref sign(delta) |delta/d_ref|^m in general. Sway and
+heave through the water (beyond the paper, 0 by default) follow the channels:
+v = k_v u r, w = k_w u theta.
 """
 
 from __future__ import annotations
