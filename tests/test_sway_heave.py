@@ -17,6 +17,7 @@ from uuvgen.model.params import LaavParams
 from uuvgen.nav.rotation import dcm_nb
 
 K_V, K_W = -0.5, 0.09   # s; rad/rad (REMUS flies at an angle of attack of ~9 % of its pitch)
+X_P = 3.9               # m, the pivot point (REMUS: v ~ -3.9 r)
 MANOEUVRES = [
     {"duration": "100 s", "speed": "2.5 m/s"},
     {"duration": "120 s", "rudder": "20 deg", "stern": "-10 deg"},
@@ -25,10 +26,12 @@ MANOEUVRES = [
 ]
 
 
-def vehicle(k_v=None, k_w=None):
+def vehicle(k_v=None, k_w=None, x_p=None):
     v = copy.deepcopy(TABLE2)
     if k_v is not None:
         v["yaw"]["sway"] = f"{k_v} s"
+    if x_p is not None:
+        v["yaw"]["pivot"] = f"{x_p} m"
     if k_w is not None:
         v["pitch"]["heave"] = k_w
     return v
@@ -91,16 +94,29 @@ def test_zero_coefficients_are_bit_identical_to_the_paper_model(make_mission):
     assert not base.nav.vel_b[:, 1:].any()
 
 
-@pytest.mark.parametrize("k_v, k_w", [(K_V, K_W), (0.3, -0.05)])
-def test_regression_recovers_known_coefficients_within_3_percent(make_mission, k_v, k_w):
-    traj = run(make_mission, vehicle(k_v, k_w))
+@pytest.mark.parametrize("x_p, k_w", [(X_P, K_W), (-1.5, -0.05)])
+def test_regression_recovers_known_coefficients_within_3_percent(make_mission, x_p, k_w):
+    traj = run(make_mission, vehicle(k_w=k_w, x_p=x_p))
     n = len(traj.nav.t)
     signals, _ = channel_signals(traj, 0, n)
     values, stderr, notes = fit_sway_heave(traj, 0, n, signals)
     assert not notes
-    assert values["k_v"] == pytest.approx(k_v, rel=0.03)
+    assert values["x_p"] == pytest.approx(x_p, rel=0.03)
     assert values["k_w"] == pytest.approx(k_w, rel=0.03)
-    assert 0 <= stderr["k_v"] < 0.01 * abs(k_v) and 0 <= stderr["k_w"] < 0.01 * abs(k_w)
+    assert 0 <= stderr["x_p"] < 0.01 * abs(x_p) and 0 <= stderr["k_w"] < 0.01 * abs(k_w)
+
+
+def test_the_pivot_point_sways_by_minus_x_p_r_and_adds_to_k_v(make_mission):
+    nav = run(make_mission, vehicle(k_v=K_V, x_p=X_P)).nav
+    u, r = nav.vel_b[:, 0], _heading_rate(nav)
+    np.testing.assert_allclose(nav.vel_b[:, 1], (K_V * u - X_P) * r, rtol=0, atol=1e-12)
+
+
+def test_strapdown_reproduces_truth_with_the_pivot_point(make_mission):
+    traj = run(make_mission, vehicle(k_w=K_W, x_p=X_P), rate="100 Hz")
+    d = differences(traj, strapdown(traj))
+    assert d["horizontal_m"].max() < 1e-4 and d["depth_m"].max() < 1e-5
+    assert d["attitude_rad"].max() < 1e-9
 
 
 def _without_v_w(traj):
@@ -116,13 +132,13 @@ def _fit(traj):
     return fit_sway_heave(traj, 0, n, signals)
 
 
-@pytest.mark.parametrize("k_v, k_w", [(K_V, K_W), (0.3, -0.05)])
+@pytest.mark.parametrize("x_p, k_w", [(X_P, K_W), (-1.5, -0.05)])
 def test_without_logged_v_w_the_track_and_depth_give_them_within_3_percent(make_mission,
-                                                                           k_v, k_w):
-    values, stderr, notes = _fit(_without_v_w(run(make_mission, vehicle(k_v, k_w))))
-    assert values["k_v"] == pytest.approx(k_v, rel=0.03)
+                                                                           x_p, k_w):
+    values, stderr, notes = _fit(_without_v_w(run(make_mission, vehicle(k_w=k_w, x_p=x_p))))
+    assert values["x_p"] == pytest.approx(x_p, rel=0.03)
     assert values["k_w"] == pytest.approx(k_w, rel=0.03)
-    assert 0 < stderr["k_v"] < 0.03 * abs(k_v) and 0 < stderr["k_w"] < 0.03 * abs(k_w)
+    assert 0 < stderr["x_p"] < 0.03 * abs(x_p) and 0 < stderr["k_w"] < 0.03 * abs(k_w)
     assert len(notes) == 2 and all("estimated from the track and depth" in n for n in notes)
 
 
@@ -132,7 +148,7 @@ def test_in_a_current_an_over_ground_body_velocity_is_not_taken_for_sway(make_mi
     current = {"north": "-0.125 m/s", "east": "0.2165 m/s"}
     path = make_mission(MANOEUVRES + [{"duration": "150 s", "rudder": "-25 deg"},
                                       {"duration": "100 s", "rudder": "0 deg"}],
-                        vehicle=vehicle(K_V, K_W), current=current)
+                        vehicle=vehicle(k_w=K_W, x_p=X_P), current=current)
     traj = generate(load_inputs(path, imu="none"))
     nav = traj.nav
     nav.vel_b = np.einsum("nji,nj->ni", dcm_nb(nav.att), nav.vel_n)   # over ground, like K
@@ -142,19 +158,19 @@ def test_in_a_current_an_over_ground_body_velocity_is_not_taken_for_sway(make_mi
     assert track is not None and track.current_significant
     assert abs(track.values["c_N"] + 0.125) < 0.01 and abs(track.values["c_E"] - 0.2165) < 0.01
     values, _, notes = fit_sway_heave(traj, 0, n, signals)
-    assert values["k_v"] == pytest.approx(K_V, rel=0.03)
+    assert values["x_p"] == pytest.approx(X_P, rel=0.03)
     assert values["k_w"] == pytest.approx(K_W, rel=0.03)
     assert any("shows a current" in note for note in notes)
     # the logged regression would have been fooled by the current's projection
-    k_logged, _ = regress(signals["speed"].y * signals["yaw"].y, nav.vel_b[:, 1])
-    assert abs(k_logged / K_V - 1) > 0.03
+    x_logged, _ = regress(-signals["yaw"].y, nav.vel_b[:, 1])
+    assert abs(x_logged / X_P - 1) > 0.03
 
 
 def test_a_straight_level_run_determines_neither_and_a_note_says_so(make_mission):
     path = make_mission([{"duration": "300 s", "speed": "2 m/s"}], vehicle=vehicle())
     values, stderr, notes = _fit(generate(load_inputs(path, imu="none")))
     assert values == {} and stderr == {}
-    assert len(notes) == 2 and "k_v" in notes[0] and "k_w" in notes[1]
+    assert len(notes) == 2 and "x_p" in notes[0] and "k_w" in notes[1]
     assert all("kept from the prior" in n for n in notes)
 
 

@@ -294,7 +294,7 @@ def _body_velocity(inputs: Inputs, model: str, mission, att, vel_n, speed) -> np
     """V^b through the water: [u, 0, 0] (the paper's, and PSINS's) unless the LAAV vehicle has
     sway/heave terms; then C_n^b (V^n - current), i.e. [u, k_v u r, k_w u theta]."""
     vehicle = inputs.vehicle
-    if model != "laav" or (vehicle.yaw.sway == 0.0 and vehicle.pitch.heave == 0.0):
+    if model != "laav" or not vehicle.has_sway_heave:
         vel_b = np.zeros((len(speed), 3))
         vel_b[:, 0] = speed
         return vel_b

@@ -19,6 +19,7 @@ from uuvgen.config.units import (
     Angle,
     Decay,
     Duration,
+    Length,
     NaturalFrequency,
     PitchGain,
     RollTrim,
@@ -34,6 +35,8 @@ COMMAND_EXPONENT_MAX = 4.0
 #: the largest yaw zero T3 (s): Eq. 19's zero is a lead much faster than the vehicle's
 #: slow yaw mode; 60 s is beyond any vehicle's
 ZERO_MAX_S = 60.0
+#: the largest |pivot point| x_p (m): a few vehicle lengths for any vehicle (REMUS: ~4 m)
+PIVOT_MAX_M = 1000.0
 
 
 class Surge(Model):
@@ -127,6 +130,9 @@ class Yaw(_SpeedScaledGain):
         None, description="rudder saturation: |rudder| <= this; absent = unlimited")
     sway: SwayCoefficient = Field(
         0.0, description="k_v in the sway v = k_v u r through the water, s; 0 = none (paper)")
+    pivot: Length = Field(
+        0.0, description="x_p, the pivot point: the body point x_p ahead of the origin does not "
+        "sideslip in a turn, so the sway through the water is v = -x_p r (m); 0 = none (paper)")
     zero: Duration = Field(
         0.0, description="T3, Eq. 19's zero: the yaw rate is r = x + T3 x' of the channel "
         "state x (s); 0 = none (the paper's Eq. 20-21)")
@@ -134,6 +140,8 @@ class Yaw(_SpeedScaledGain):
     @model_validator(mode="after")
     def _limit(self):
         _check_limit(self.rudder_limit, "rudder")
+        if not abs(self.pivot) <= PIVOT_MAX_M:
+            raise ValueError(f"pivot must be within +-{PIVOT_MAX_M:g} m (got {self.pivot:g} m)")
         if not 0.0 <= self.zero <= ZERO_MAX_S:
             raise ValueError(f"zero (T3) must be in [0, {ZERO_MAX_S:g}] s (got {self.zero:g} s)")
         return self
@@ -234,3 +242,8 @@ class Vehicle(Model):
     roll: Roll
     pitch: Pitch
     provenance: dict | None = None
+
+    @property
+    def has_sway_heave(self) -> bool:
+        """The vehicle sways or heaves through the water (V^b != [u, 0, 0])."""
+        return self.yaw.sway != 0.0 or self.yaw.pivot != 0.0 or self.pitch.heave != 0.0

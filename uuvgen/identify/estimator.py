@@ -39,9 +39,10 @@ global search, and the local polish re-run: ``refine_passes`` times.
 the speed exponent n of a gain only when its spans cover more than one speed setting
 (max/min > 1.1), otherwise it stays at the prior's value. Either way the notes say so.
 
-**Sway and heave** (``sway_heave=True``; off by default): k_v in v = k_v u r and k_w in
-w = k_w u theta by linear least squares from the logged v, w (``kinematic``), after the
-channels; without logged v, w they stay at the prior's, with a note.
+**Sway and heave** (``sway``, ``heave``; ``sway_heave`` = both): the pivot point x_p in
+v = -x_p r and k_w in w = k_w u theta by linear least squares from the logged v, w or the
+track and depth (``kinematic``), after the channels; what the window cannot determine stays
+at the prior's, with a note.
 
 **Where the code is.** This module orchestrates: window, segments, signals and commands
 (``signals``), then per channel the spans (``spans``), the identifiability and meaning
@@ -151,7 +152,8 @@ class LaavIdentifier(ParamsMixin):
                  use_commands: bool | str = "auto", refine_passes: int = 2,
                  onset_range_s: float = 10.0, gravity: float = G_DEFAULT,
                  channels: tuple[str, ...] = CHANNELS, segmenter=None,
-                 sway_heave: bool = False, zero: bool = False):
+                 sway_heave: bool = False, sway: bool = False, heave: bool = False,
+                 zero: bool = False):
         self.t_from = t_from
         self.t_to = t_to
         self.optimizer = optimizer
@@ -170,6 +172,8 @@ class LaavIdentifier(ParamsMixin):
         self.channels = channels
         self.segmenter = segmenter
         self.sway_heave = sway_heave
+        self.sway = sway
+        self.heave = heave
         self.zero = zero
 
     # -----------------------------------------------------------------------------
@@ -230,10 +234,12 @@ class LaavIdentifier(ParamsMixin):
         fit_plane(run, "pitch", signals["pitch"], segments.vertical, cmds["stern"], speed,
                   "pitch" in steps)
         fit_roll(run, signals["roll"], yaw, speed, "roll" in steps, self.gravity)
-        if self.sway_heave:
+        terms = tuple(k for k, on in (("x_p", self.sway or self.sway_heave),
+                                      ("k_w", self.heave or self.sway_heave)) if on)
+        if terms:
             from uuvgen.identify.kinematic import fit_sway_heave
 
-            values, stderr, more = fit_sway_heave(trajectory, i0, i1, signals)
+            values, stderr, more = fit_sway_heave(trajectory, i0, i1, signals, terms)
             ledger.set(values)
             ledger.stderr.update(stderr)
             ledger.notes.extend(more)

@@ -1,10 +1,18 @@
-"""Sway and heave through the water: v = k_v u r, w = k_w u theta (``yaw.sway``,
+"""Sway and heave through the water: v = -x_p r, w = k_w u theta (``yaw.pivot``,
 ``pitch.heave``; beyond the paper, which takes V^b = [u, 0, 0]).
+
+The sway identified is the pivot-point form v = -x_p r (x_p in m: the body point x_p ahead
+of the origin does not sideslip in a turn), not the vehicle file's other term
+v = k_v u r (``yaw.sway``, kept for files that give it): on REMUS the sideslip angle
+v/u goes as r/u, the turn's non-dimensional rate, so v follows r whatever the speed.
+Fitted on trial G's first 2000 s and judged on the remaining 8000 s, -x_p r leaves 0.016 m/s
+of v unexplained (of 0.075 m/s RMS), k_v u r 0.032 m/s: k_v fitted at the window's speeds
+over-predicts the sway at the others.
 
 Two estimators, both linear in the coefficients:
 
 **From the logged v, w** (``/nav/vel_b``, through the water): the least-squares regression
-through the origin of v on u r (r the heading rate, the yaw channel's state) and of w on
+through the origin of v on -r (r the heading rate, the yaw channel's state) and of w on
 u theta, over the window:
 
     k = sum(x y) / sum(x x),   se(k) = sqrt(sum(res^2) / (n - 1) / sum(x x))
@@ -17,11 +25,11 @@ velocity over ground is V^n = x u + y v + z w + c, with x, y, z the body axes in
 frame (from roll, pitch, heading) and c = [c_N, c_E, 0] a steady current. The projection
 P = I - x x^T removes the unknown surge u, and P y = y, P z = z, so every sample gives
 
-    P V^n = P[:, :2] c + k_v (u r) y + k_w (u theta) z
+    P V^n = P[:, :2] c + x_p (-r) y + k_w (u theta) z
 
-three equations (rank 2) in (c_N, c_E, k_v, k_w), solved jointly by least squares, u being
+three equations (rank 2) in (c_N, c_E, x_p, k_w), solved jointly by least squares, u being
 x . (V^n - c) (two passes, from c = 0). The vertical row is the depth rate: it is what
-identifies k_w, the cross-track rows k_v. Standard errors by the sandwich, each component's
+identifies k_w, the cross-track rows x_p. Standard errors by the sandwich, each component's
 residual variance inflated by (1 + rho) / (1 - rho) for its lag-1 autocorrelation rho.
 
 **Which one** (``fit_sway_heave``): a term whose v (w) the trial logs takes the logged
@@ -41,8 +49,8 @@ import numpy as np
 from uuvgen.identify.signals import Signal
 from uuvgen.nav.rotation import dcm_nb
 
-#: (key, body axis, regressor channel)
-TERMS = (("k_v", 1, "yaw"), ("k_w", 2, "pitch"))
+#: (key, body axis, regressor channel, times u): v = x_p (-r), w = k_w (u theta)
+TERMS = (("x_p", 1, "yaw", False), ("k_w", 2, "pitch", True))
 #: a current is significant above this many standard errors and ``MIN_CURRENT_MPS``
 CURRENT_SIGMAS = 3.0
 MIN_CURRENT_MPS = 0.01
@@ -76,7 +84,7 @@ def _inflation(r: np.ndarray) -> float:
 
 @dataclass(frozen=True)
 class TrackFit:
-    """The track's joint estimate: current (m/s, north/east), k_v (s), k_w, and their
+    """The track's joint estimate: current (m/s, north/east), x_p (m), k_w, and their
     standard errors (same keys, ``se``)."""
 
     values: dict[str, float]
@@ -116,7 +124,7 @@ def fit_track(trajectory, i0: int, i1: int, signals: dict[str, Signal]) -> Track
     beta = np.zeros(4)
     for _ in range(2):
         u = np.einsum("ki,ki->k", x, vel - c)
-        a = np.concatenate([p[:, :, :2], (u * r)[:, None, None] * y[:, :, None],
+        a = np.concatenate([p[:, :, :2], (-r)[:, None, None] * y[:, :, None],
                             (u * theta)[:, None, None] * z[:, :, None]], axis=2)   # (n, 3, 4)
         ata = np.einsum("kia,kib->ab", a, a)
         if not np.all(np.isfinite(ata)) or np.linalg.cond(ata) > MAX_CONDITION:
@@ -129,16 +137,18 @@ def fit_track(trajectory, i0: int, i1: int, signals: dict[str, Signal]) -> Track
     meat = np.einsum("kia,ki,kj,kjb->ab", a, rs, rs, a)
     inv = np.linalg.inv(ata)
     cov = inv @ meat @ inv
-    keys = ("c_N", "c_E", "k_v", "k_w")
+    keys = ("c_N", "c_E", "x_p", "k_w")
     return TrackFit({k: float(v) for k, v in zip(keys, beta, strict=True)},
                     {k: float(math.sqrt(max(cov[i, i], 0.0))) for i, k in enumerate(keys)},
                     int(len(vel)))
 
 
-def fit_sway_heave(trajectory, i0: int, i1: int, signals: dict[str, Signal]
+def fit_sway_heave(trajectory, i0: int, i1: int, signals: dict[str, Signal],
+                   terms: tuple[str, ...] = ("x_p", "k_w")
                    ) -> tuple[dict[str, float], dict[str, float], list[str]]:
-    """(values, standard errors, notes) of k_v (s) and k_w (1) over samples ``[i0, i1)``:
-    from the logged v, w, or from the track (module doc: which one)."""
+    """(values, standard errors, notes) of x_p (m) and k_w (1), those of them in ``terms``,
+    over samples ``[i0, i1)``: from the logged v, w, or from the track (module doc: which
+    one)."""
     nav = trajectory.nav
     vel_b = None if nav.vel_b is None else np.asarray(nav.vel_b, float)[i0:i1]
     u = signals["speed"].y
@@ -152,15 +162,18 @@ def fit_sway_heave(trajectory, i0: int, i1: int, signals: dict[str, Signal]
         notes.append(
             f"sway/heave: the track shows a current of ({track.values['c_N']:+.3f}, "
             f"{track.values['c_E']:+.3f}) m/s north/east (se {track.se['c_N']:.3f}, "
-            f"{track.se['c_E']:.3f}): k_v, k_w are estimated from the track with it, not "
+            f"{track.se['c_E']:.3f}): x_p, k_w are estimated from the track with it, not "
             "from a logged body velocity (which may be over ground)")
-    for key, axis, channel in TERMS:
+    for key, axis, channel, times_u in TERMS:
+        if key not in terms:
+            continue
         name = "sway v" if axis == 1 else "heave w"
         y = None if vel_b is None else vel_b[:, axis]
         logged = y is not None and np.isfinite(y).any() and np.any(y != 0.0)
         if logged and not current:
             assert y is not None
-            k, se = regress(u * signals[channel].y, y)
+            x = u * signals[channel].y if times_u else -signals[channel].y
+            k, se = regress(x, y)
             if math.isfinite(k):
                 values[key], stderr[key] = k, se
                 continue

@@ -156,7 +156,7 @@ def retarget_plan(plan: Plan, trajectory: Trajectory, vehicle: Vehicle, *,
         speeds_l.append(cur)
     speeds = np.asarray(speeds_l)
     obs = _samples(trajectory, span, max_rate_hz, plan.mission.current,
-                   along_body=vehicle.yaw.sway != 0.0 or vehicle.pitch.heave != 0.0)
+                   along_body=vehicle.has_sway_heave)
     doc = plan_document(plan)
     rows = doc["segments"]
     p = RETARGETED
@@ -177,7 +177,7 @@ def retarget_plan(plan: Plan, trajectory: Trajectory, vehicle: Vehicle, *,
                                    State(start.speed, 0.0)).evaluate(obs.t)[0]
         prior = np.array([seg.pitch for seg in segs])
         sway = _sway_depth_rate(doc, vehicle, obs.t - span.starts[0]) \
-            if vehicle.yaw.sway != 0.0 else None
+            if vehicle.yaw.sway != 0.0 or vehicle.yaw.pivot != 0.0 else None
         sol = _fit_pitches(pitch, obs, span, u_model, prior, w, ridge, vehicle.pitch.heave,
                            sway)
         for r, v in zip(rows, sol, strict=True):
@@ -249,10 +249,10 @@ def _fit_yaw_rates(yaw: Dynamics, obs: _Samples, span: _Span, prior: np.ndarray,
 
 
 def _sway_depth_rate(doc: dict[str, Any], vehicle: Vehicle, tau: np.ndarray) -> np.ndarray:
-    """The sway's part of the depth rate, v sin(phi) cos(theta) ~ k_v u r sin(phi), of
+    """The sway's part of the depth rate, v sin(phi) cos(theta) (without the cos), of
     ``vehicle`` flying the plan ``doc`` (its speed settings and yaw-rate targets already
     retargeted) at ``tau`` (s from the plan's start): a turning vehicle that sideslips
-    (v = k_v u r) and rolls (phi) climbs or sinks by it, millimetres per second that add
+    (v = k_v u r - x_p r) and rolls (phi) climbs or sinks by it, millimetres per second that add
     up to metres over hours if the pitch targets do not compensate."""
     from uuvgen.model.laav import LaavMotion, command_table
     from uuvgen.nav.earth import G_PAPER
@@ -260,7 +260,7 @@ def _sway_depth_rate(doc: dict[str, Any], vehicle: Vehicle, tau: np.ndarray) -> 
     mission = validated_plan(doc, RETARGETED, "retargeted plan").mission
     table = command_table(mission, vehicle, G_PAPER, source="retargeted plan")
     s = LaavMotion(table, vehicle, mission.start).evaluate(np.clip(tau, 0.0, None))
-    return vehicle.yaw.sway * s.u * s.dheading * np.sin(s.roll)
+    return np.zeros_like(tau) if s.v is None else s.v * np.sin(s.roll)
 
 
 def _fit_pitches(pitch: Dynamics, obs: _Samples, span: _Span, u_model: np.ndarray,

@@ -16,7 +16,7 @@ paper drops as Eq. 20; beyond the paper, 0 by default) makes the yaw rate r = x 
 the channel state x, still in closed form (x'' from Eq. 1). The gain law is K(u) delta for
 the paper's vehicle, K (u/u_ref)^n d_ref sign(delta) |delta/d_ref|^m in general. Sway and
 heave through the water (beyond the paper, 0 by default) follow the channels:
-v = k_v u r, w = k_w u theta.
+v = k_v u r - x_p r (x_p the pivot point), w = k_w u theta.
 """
 
 from __future__ import annotations
@@ -126,7 +126,8 @@ class LaavMotion:
         recover = Dynamics(vehicle.roll.recovery_xi, vehicle.roll.recovery_wn)
         self.commands = commands
         self.heading0 = start.heading
-        self.k_v = vehicle.yaw.sway      # v = k_v u r (s)
+        self.k_v = vehicle.yaw.sway      # v = k_v u r (s) ...
+        self.x_p = vehicle.yaw.pivot     # ... - x_p r (m)
         self.k_w = vehicle.pitch.heave   # w = k_w u theta
         self.t3 = vehicle.yaw.zero       # r = x + T3 x' (Eq. 19's zero), s
         self.surge = PiecewiseChannel(c.t, c.speed, [surge] * n, State(start.speed, 0.0))
@@ -156,7 +157,7 @@ class LaavMotion:
         """Every channel is C1 and the IMU depends on first derivatives only, so no one-sided
         limits are needed, except with both Eq. 19's zero and sway: r = x + T3 x' is only
         C0 (its rate jumps with x''), and so is dv/dt = k_v (u' r + u r')."""
-        return not (self.t3 != 0.0 and self.k_v != 0.0)
+        return not (self.t3 != 0.0 and (self.k_v != 0.0 or self.x_p != 0.0))
 
     def evaluate(self, t: np.ndarray, side: Side = "right") -> MotionSample:
         u, du, _ = self.surge.evaluate(t)
@@ -171,6 +172,9 @@ class LaavMotion:
         v = dv = w = dw = None
         if self.k_v != 0.0:  # sway: v = k_v u r, dv/dt = k_v (u' r + u r')
             v, dv = self.k_v * u * r, self.k_v * (du * r + u * dr)
+        if self.x_p != 0.0:  # pivot point: v = -x_p r, dv/dt = -x_p r'
+            vp, dvp = -self.x_p * r, -self.x_p * dr
+            v, dv = (vp, dvp) if v is None or dv is None else (v + vp, dv + dvp)
         if self.k_w != 0.0:  # heave: w = k_w u theta, dw/dt = k_w (u' theta + u theta')
             w, dw = self.k_w * u * theta, self.k_w * (du * theta + u * dtheta)
         return MotionSample(u, du, phi, dphi, theta, dtheta, self.heading0 + psi, r, v, dv, w, dw)

@@ -198,6 +198,8 @@ PARAMETERS: tuple[ParamSpec, ...] = (
        "pitch.stern_limit", "rad", "deg", factor=_DEG, kind="limit", optional="stern_limit"),
     _p("sway", "k_v", "k_v", "sway coefficient (v = k_v u r)", "yaw", "yaw.sway", "s", "s",
        kind="kinematic", optional="sway", digits=5),
+    _p("pivot", "x_p", "x_p", "pivot point (sway v = -x_p r)", "yaw", "yaw.pivot", "m", "m",
+       kind="kinematic", optional="pivot", digits=5),
     _p("heave", "k_w", "k_w", "heave coefficient (w = k_w u θ)", "pitch", "pitch.heave", "1",
        "", kind="kinematic", optional="heave", digits=5),
 )
@@ -280,6 +282,7 @@ class LaavParams:
     rudder_limit: float | None = None
     stern_limit: float | None = None
     sway: float = 0.0
+    pivot: float = 0.0
     heave: float = 0.0
 
     @property
