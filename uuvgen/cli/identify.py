@@ -72,13 +72,14 @@ def register(app: typer.Typer) -> None:
                                      "to identify, comma-separated; the others keep the "
                                      "prior."),
         sway_heave: bool = typer.Option(False, "--sway-heave", help="Also identify the sway "
-                                        "and heave coefficients k_v, k_w (both of --sway, "
+                                        "and heave coefficients x_p, k_w (both of --sway, "
                                         "--heave)."),
-        sway: bool = typer.Option(False, "--sway/--no-sway", help="Identify the sway k_v "
-                                  "(v = k_v u r) from the logged v, or the track."),
-        heave: bool = typer.Option(False, "--heave/--no-heave", help="Identify the heave k_w "
-                                   "(w = k_w u theta) from the logged w, or the track and "
-                                   "depth."),
+        sway: bool = typer.Option(False, "--sway/--no-sway", help="Identify the sway's pivot "
+                                  "point x_p (v = -x_p r) from the logged v, or the track."),
+        heave: bool | None = typer.Option(None, "--heave/--no-heave", help="Identify the "
+                                          "heave k_w (w = k_w u theta) from the logged w, or "
+                                          "the track and depth [default: where the window "
+                                          "determines it]."),
         zero: bool = typer.Option(False, "--zero/--no-zero", help="Also identify Eq. 19's "
                                   "yaw zero T3 (r = x + T3 x')."),
         population: int = typer.Option(50, "--population", help="DIGA population (Table 1: "
@@ -160,7 +161,8 @@ def _identifier(o: dict[str, Any], optimizer: str, prior_vehicle: Any) -> Any:
         generations=o["generations"], crossover=o["crossover"], mutation=o["mutation"],
         vaccine=o["vaccine"], prior=prior_vehicle,
         use_commands=False if o["no_commands"] else "auto", channels=chans,
-        sway_heave=o["sway_heave"], sway=o["sway"], heave=o["heave"], zero=o["zero"])
+        sway_heave=o["sway_heave"], sway=o["sway"],
+        heave="auto" if o["heave"] is None else o["heave"], zero=o["zero"])
 
 
 def _publish(ident: Any, trial: Path, output: Path, report: Path | None, plot: Path | None,

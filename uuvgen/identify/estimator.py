@@ -41,8 +41,10 @@ the speed exponent n of a gain only when its spans cover more than one speed set
 
 **Sway and heave** (``sway``, ``heave``; ``sway_heave`` = both): the pivot point x_p in
 v = -x_p r and k_w in w = k_w u theta by linear least squares from the logged v, w or the
-track and depth (``kinematic``), after the channels; what the window cannot determine stays
-at the prior's, with a note.
+track and depth (``kinematic``), after the channels; what the window cannot determine (or
+finds negligible) stays at the prior's, with a note. The heave is on by default
+(``heave="auto"``: identified where the window determines it, silently kept otherwise);
+the sway is opt-in (on trial G it costs lat/lon: docs, guide/identify.md).
 
 **Where the code is.** This module orchestrates: window, segments, signals and commands
 (``signals``), then per channel the spans (``spans``), the identifiability and meaning
@@ -119,6 +121,10 @@ class LaavIdentifier(ParamsMixin):
     onset_range_s : how far a segment boundary's onset may move, s; 10.
     gravity : g in the roll target atan(r u / g), m/s^2; the paper's 9.8.
     channels : the channels to identify (others keep the prior).
+    sway, heave, sway_heave : identify the sway's pivot point x_p, the heave k_w, or both
+        (``kinematic``); ``heave="auto"`` (default) identifies k_w where the window
+        determines it and keeps the prior's silently otherwise.
+    zero : also identify Eq. 19's yaw zero T3 (off by default).
     segmenter : a ``TrialSegmenter`` to use when no segments are given.
 
     Learned attributes
@@ -152,7 +158,7 @@ class LaavIdentifier(ParamsMixin):
                  use_commands: bool | str = "auto", refine_passes: int = 2,
                  onset_range_s: float = 10.0, gravity: float = G_DEFAULT,
                  channels: tuple[str, ...] = CHANNELS, segmenter=None,
-                 sway_heave: bool = False, sway: bool = False, heave: bool = False,
+                 sway_heave: bool = False, sway: bool = False, heave: bool | str = "auto",
                  zero: bool = False):
         self.t_from = t_from
         self.t_to = t_to
@@ -188,6 +194,8 @@ class LaavIdentifier(ParamsMixin):
                                  f"{', '.join(CHANNELS)}")
         if not isinstance(self.seed, int | np.integer):
             raise ParameterError("seed", f"expected an integer (got {self.seed!r})")
+        if self.heave not in ("auto", True, False):
+            raise ParameterError("heave", f"expected 'auto', True or False (got {self.heave!r})")
         if self.refine_passes < 0:
             raise ParameterError("refine_passes", f"expected >= 0 (got {self.refine_passes})")
         settings: dict[str, Any] = dict(population=self.population, generations=self.generations,
@@ -234,12 +242,14 @@ class LaavIdentifier(ParamsMixin):
         fit_plane(run, "pitch", signals["pitch"], segments.vertical, cmds["stern"], speed,
                   "pitch" in steps)
         fit_roll(run, signals["roll"], yaw, speed, "roll" in steps, self.gravity)
+        heave = self.heave if not self.sway_heave else True
         terms = tuple(k for k, on in (("x_p", self.sway or self.sway_heave),
-                                      ("k_w", self.heave or self.sway_heave)) if on)
+                                      ("k_w", heave is True or heave == "auto")) if on)
         if terms:
             from uuvgen.identify.kinematic import fit_sway_heave
 
-            values, stderr, more = fit_sway_heave(trajectory, i0, i1, signals, terms)
+            values, stderr, more = fit_sway_heave(trajectory, i0, i1, signals, terms,
+                                                  quiet=("k_w",) if heave == "auto" else ())
             ledger.set(values)
             ledger.stderr.update(stderr)
             ledger.notes.extend(more)

@@ -56,6 +56,9 @@ CURRENT_SIGMAS = 3.0
 MIN_CURRENT_MPS = 0.01
 #: a track estimate is used only when it exceeds this many standard errors
 SIGNIFICANT_SIGMAS = 3.0
+#: a coefficient below this is negligible and keeps the prior's: an angle of attack of 0.1 %
+#: of the pitch (k_w), a pivot point 1 mm from the origin (x_p, m)
+NEGLIGIBLE = {"x_p": 1e-3, "k_w": 1e-3}
 #: the track's normal matrix must be better conditioned than this
 MAX_CONDITION = 1e12
 
@@ -144,11 +147,12 @@ def fit_track(trajectory, i0: int, i1: int, signals: dict[str, Signal]) -> Track
 
 
 def fit_sway_heave(trajectory, i0: int, i1: int, signals: dict[str, Signal],
-                   terms: tuple[str, ...] = ("x_p", "k_w")
+                   terms: tuple[str, ...] = ("x_p", "k_w"), quiet: tuple[str, ...] = ()
                    ) -> tuple[dict[str, float], dict[str, float], list[str]]:
     """(values, standard errors, notes) of x_p (m) and k_w (1), those of them in ``terms``,
     over samples ``[i0, i1)``: from the logged v, w, or from the track (module doc: which
-    one)."""
+    one). A coefficient below ``NEGLIGIBLE`` keeps the prior's; the terms in ``quiet`` (on
+    by default rather than asked for) get no note when they keep it."""
     nav = trajectory.nav
     vel_b = None if nav.vel_b is None else np.asarray(nav.vel_b, float)[i0:i1]
     u = signals["speed"].y
@@ -167,6 +171,7 @@ def fit_sway_heave(trajectory, i0: int, i1: int, signals: dict[str, Signal],
     for key, axis, channel, times_u in TERMS:
         if key not in terms:
             continue
+        say = notes.append if key not in quiet else (lambda _note: None)
         name = "sway v" if axis == 1 else "heave w"
         y = None if vel_b is None else vel_b[:, axis]
         logged = y is not None and np.isfinite(y).any() and np.any(y != 0.0)
@@ -174,21 +179,28 @@ def fit_sway_heave(trajectory, i0: int, i1: int, signals: dict[str, Signal],
             assert y is not None
             x = u * signals[channel].y if times_u else -signals[channel].y
             k, se = regress(x, y)
-            if math.isfinite(k):
+            if math.isfinite(k) and abs(k) >= NEGLIGIBLE[key]:
                 values[key], stderr[key] = k, se
+                continue
+            if math.isfinite(k):
+                say(f"the logged {name} gives {key} = {k:.3g}, negligible (< "
+                    f"{NEGLIGIBLE[key]:g}): kept from the prior")
                 continue
         if track is not None and math.isfinite(track.values[key]):
             k, se = track.values[key], track.se[key]
             why = ("" if logged else f"the trial logs no {name} (/nav/vel_b): ")
-            if abs(k) > SIGNIFICANT_SIGMAS * se:
+            if abs(k) > SIGNIFICANT_SIGMAS * se and abs(k) >= NEGLIGIBLE[key]:
                 values[key], stderr[key] = k, se
                 notes.append(f"{why}{key} is estimated from the track and depth (vel_n, "
                              "attitude)")
+            elif abs(k) < NEGLIGIBLE[key]:
+                say(f"{why}the track's {key} = {k:.3g} is negligible (< {NEGLIGIBLE[key]:g}): "
+                    "kept from the prior")
             else:
-                notes.append(f"{why}the track's {key} = {k:.4g} +- {se:.2g} is not "
-                             f"significant (< {SIGNIFICANT_SIGMAS:g} se): kept from the prior")
+                say(f"{why}the track's {key} = {k:.4g} +- {se:.2g} is not significant "
+                    f"(< {SIGNIFICANT_SIGMAS:g} se): kept from the prior")
             continue
         what = "turn" if axis == 1 else "pitch"
-        notes.append(f"the window determines no {name} (no logged {name}; the track has no "
-                     f"{what} or heading change to identify it): {key} is kept from the prior")
+        say(f"the window determines no {name} (no logged {name}; the track has no "
+            f"{what} or heading change to identify it): {key} is kept from the prior")
     return values, stderr, notes
