@@ -164,3 +164,28 @@ def test_parameter_bounds_are_physical():
             x = np.array([0.0, 0.5, 1.0])
             np.testing.assert_allclose(p.to_unit(p.from_unit(x)), x, atol=1e-12)
     assert channel_params("speed")[0].lo > 1.0   # surge overdamped (Eq. 7; vehicle schema)
+
+
+def test_with_eq19_zero_the_fast_rmse_equals_the_residuals_and_the_true_model_fits():
+    """Yaw with T3 searched: the population RMSE matches ``evaluate``; a signal made by the
+    model (r = x + T3 x', settled at every switch) has zero residual at the true values."""
+    dyn = Dynamics(0.6, 0.8)
+    t = np.arange(0.0, 900.0, 0.5)
+    starts = np.array([0.0, 150.0, 400.0, 650.0])
+    targets = np.radians([0.0, 1.0, -0.5, 0.8])
+    ch = PiecewiseChannel(starts, targets, [dyn] * 4, State(0.0, 0.0))
+    x, dx, _ = ch.evaluate(t)
+    t3 = 1.7
+    r = x + t3 * dx
+    units = _units(starts, command=targets)
+    prob = ChannelProblem("yaw", Signal(t, r, None), units, t[-1], mode="free",
+                          fixed={"gain_speed_exponent": 0.0, "gain_command_exponent": 1.0})
+    assert prob.names == ["zeta", "omega_n", "zero"]
+    ev = prob.evaluate(np.array([[0.6, 0.8, t3]]))
+    # the first sample after a switch starts from the differentiated state: not exact
+    assert np.sqrt(np.mean(ev["residuals"][0] ** 2)) < 1e-6
+    np.testing.assert_allclose(ev["targets"][0], targets, atol=1e-6)
+    rng = np.random.default_rng(2)
+    theta = prob.from_unit(rng.random((30, 3)))
+    full = np.sqrt(np.mean(prob.evaluate(theta)["residuals"] ** 2, axis=1))
+    np.testing.assert_allclose(prob.rmse(theta), full, rtol=1e-9)

@@ -52,6 +52,12 @@ def test_table2_lists_the_tables_rows_in_display_units():
     s = summary(_fit(p))
     assert s["rmse"]["yaw"]["units"] == "deg/s"
     assert s["gain_reference_speed_mps"] == {"yaw": None, "pitch": None}
+    assert s["gain_reference_command_rad"] == {"yaw": None, "pitch": None}
+    law = summary(_fit(dataclasses.replace(p, yaw_gain_command_exponent=0.77,
+                                           yaw_gain_reference_command=math.radians(2.6))))
+    assert law["gain_reference_command_rad"]["yaw"] == pytest.approx(math.radians(2.6))
+    by_key = {r["key"]: r for r in law["table2"]}
+    assert by_key["yaw_gain_command_exponent"]["value"] == pytest.approx(0.77)
 
 
 def test_compare_names_the_lowest_rmse_and_ties():

@@ -132,6 +132,9 @@ def summary(fit: LaavFit) -> dict[str, Any]:
         "table2": table2_rows(fit),
         "gain_reference_speed_mps": {"yaw": _finite(p["yaw_gain_reference_speed"]),
                                      "pitch": _finite(p["pitch_gain_reference_speed"])},
+        "gain_reference_command_rad": {
+            "yaw": _finite(p.get("yaw_gain_reference_command", math.nan)),
+            "pitch": _finite(p.get("pitch_gain_reference_command", math.nan))},
         "rmse": rmse,
         "stages": stages,
         "notes": list(fit.notes),
