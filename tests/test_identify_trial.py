@@ -70,8 +70,14 @@ def identified_g(trial_g):
 
 def test_trial_g_identification(identified_g):
     ident = identified_g
-    assert all(v is True for v in ident.identified_.values()), ident.identified_
+    # every term is identified but the opt-in Eq. 19 zero; G's turns hold several rudder
+    # magnitudes and speeds, so both exponents of the gain law are identified too
+    opt_in = {"T_3"}
+    assert all(v is True for k, v in ident.identified_.items() if k not in opt_in), \
+        ident.identified_
+    assert ident.identified_["T_3"] == "not requested"
     p = ident.params_
+    assert p["yaw_gain_command_exponent"] == pytest.approx(0.77, abs=0.03)   # sublinear rudder
     # REMUS's propeller-torque roll, 0.44 deg at 1.67 m/s: c = 0.157 deg/(m/s)^2
     assert p["roll_trim"] * _DEG == pytest.approx(0.157, abs=0.003)
     # the fits: speed 6 mm/s, heading rate 0.064 deg/s, roll 0.011 deg, pitch 0.12 deg
