@@ -18,6 +18,8 @@ from uuvgen.config.base import Model
 from uuvgen.config.units import (
     Angle,
     Decay,
+    Duration,
+    Length,
     NaturalFrequency,
     PitchGain,
     RollTrim,
@@ -27,6 +29,14 @@ from uuvgen.config.units import (
 )
 
 Zeta = float  # damping ratio, dimensionless
+#: the largest command exponent m a vehicle file may give (a fin's lift is at most
+#: quadratic in its angle well before stall; m = 4 is far beyond any physical law)
+COMMAND_EXPONENT_MAX = 4.0
+#: the largest yaw zero T3 (s): Eq. 19's zero is a lead much faster than the vehicle's
+#: slow yaw mode; 60 s is beyond any vehicle's
+ZERO_MAX_S = 60.0
+#: the largest |pivot point| x_p (m): a few vehicle lengths for any vehicle (REMUS: ~4 m)
+PIVOT_MAX_M = 1000.0
 
 
 class Surge(Model):
@@ -49,6 +59,12 @@ class _SpeedScaledGain(Model):
 
     gain_speed_exponent: float = Field(0.0, description="n in K(u) = K (u/u_ref)^n")
     gain_reference_speed: Speed | None = Field(None, description="u_ref in K(u) = K (u/u_ref)^n")
+    gain_command_exponent: float = Field(
+        1.0, description="m in the steady response K(u) d_ref sign(d) |d/d_ref|^m to the "
+        "command d; 1 = linear (paper)")
+    gain_reference_command: Angle | None = Field(
+        None, description="d_ref in K(u) d_ref sign(d) |d/d_ref|^m: the command at which K is "
+        "the secant gain (response / command)")
 
     @model_validator(mode="after")
     def _check(self):
@@ -58,7 +74,39 @@ class _SpeedScaledGain(Model):
             self.gain_reference_speed is None or self.gain_reference_speed <= 0
         ):
             raise ValueError("gain_speed_exponent needs gain_reference_speed > 0 m/s")
+        if not 0.0 < self.gain_command_exponent <= COMMAND_EXPONENT_MAX:
+            raise ValueError(f"gain_command_exponent must be in (0, {COMMAND_EXPONENT_MAX:g}] "
+                             f"(got {self.gain_command_exponent:g})")
+        if self.gain_command_exponent != 1.0 and (
+            self.gain_reference_command is None or self.gain_reference_command <= 0
+        ):
+            raise ValueError("gain_command_exponent needs gain_reference_command > 0 deg")
         return self
+
+    @property
+    def linear_in_command(self) -> bool:
+        """The paper's law: the steady response is K(u) times the command."""
+        return self.gain_command_exponent == 1.0 or self.gain_reference_command is None
+
+    def response(self, command: float, speed_mps: float) -> float:
+        """The steady response to ``command`` (rad) at the speed setting u (m/s):
+        K(u) d_ref sign(d) |d/d_ref|^m, which is K(u) d for m = 1 (evaluated so, bit for bit)."""
+        gain = self.gain_at(speed_mps)
+        if self.linear_in_command:
+            return gain * command
+        d_ref = float(self.gain_reference_command)  # type: ignore[arg-type]
+        return gain * d_ref * math.copysign(abs(command / d_ref) ** self.gain_command_exponent,
+                                            command)
+
+    def command_for(self, target: float, speed_mps: float) -> float:
+        """The command (rad) whose steady response is ``target`` at u (m/s): the inverse of
+        ``response`` (``target / K(u)`` for m = 1); the gain must not be 0."""
+        gain = self.gain_at(speed_mps)
+        if self.linear_in_command:
+            return target / gain
+        d_ref = float(self.gain_reference_command)  # type: ignore[arg-type]
+        return math.copysign(d_ref * (abs(target) / (abs(gain) * d_ref))
+                             ** (1.0 / self.gain_command_exponent), target / gain)
 
     def gain_at(self, speed_mps: float) -> float:
         """K(u) = K (u/u_ref)^n, evaluated at the speed setting u (m/s)."""
@@ -82,10 +130,20 @@ class Yaw(_SpeedScaledGain):
         None, description="rudder saturation: |rudder| <= this; absent = unlimited")
     sway: SwayCoefficient = Field(
         0.0, description="k_v in the sway v = k_v u r through the water, s; 0 = none (paper)")
+    pivot: Length = Field(
+        0.0, description="x_p, the pivot point: the body point x_p ahead of the origin does not "
+        "sideslip in a turn, so the sway through the water is v = -x_p r (m); 0 = none (paper)")
+    zero: Duration = Field(
+        0.0, description="T3, Eq. 19's zero: the yaw rate is r = x + T3 x' of the channel "
+        "state x (s); 0 = none (the paper's Eq. 20-21)")
 
     @model_validator(mode="after")
     def _limit(self):
         _check_limit(self.rudder_limit, "rudder")
+        if not abs(self.pivot) <= PIVOT_MAX_M:
+            raise ValueError(f"pivot must be within +-{PIVOT_MAX_M:g} m (got {self.pivot:g} m)")
+        if not 0.0 <= self.zero <= ZERO_MAX_S:
+            raise ValueError(f"zero (T3) must be in [0, {ZERO_MAX_S:g}] s (got {self.zero:g} s)")
         return self
 
 
@@ -184,3 +242,8 @@ class Vehicle(Model):
     roll: Roll
     pitch: Pitch
     provenance: dict | None = None
+
+    @property
+    def has_sway_heave(self) -> bool:
+        """The vehicle sways or heaves through the water (V^b != [u, 0, 0])."""
+        return self.yaw.sway != 0.0 or self.yaw.pivot != 0.0 or self.pitch.heave != 0.0

@@ -39,9 +39,12 @@ global search, and the local polish re-run: ``refine_passes`` times.
 the speed exponent n of a gain only when its spans cover more than one speed setting
 (max/min > 1.1), otherwise it stays at the prior's value. Either way the notes say so.
 
-**Sway and heave** (``sway_heave=True``; off by default): k_v in v = k_v u r and k_w in
-w = k_w u theta by linear least squares from the logged v, w (``kinematic``), after the
-channels; without logged v, w they stay at the prior's, with a note.
+**Sway and heave** (``sway``, ``heave``; ``sway_heave`` = both): the pivot point x_p in
+v = -x_p r and k_w in w = k_w u theta by linear least squares from the logged v, w or the
+track and depth (``kinematic``), after the channels; what the window cannot determine (or
+finds negligible) stays at the prior's, with a note. The heave is on by default
+(``heave="auto"``: identified where the window determines it, silently kept otherwise);
+the sway is opt-in (on trial G it costs lat/lon: docs, guide/identify.md).
 
 **Where the code is.** This module orchestrates: window, segments, signals and commands
 (``signals``), then per channel the spans (``spans``), the identifiability and meaning
@@ -118,6 +121,10 @@ class LaavIdentifier(ParamsMixin):
     onset_range_s : how far a segment boundary's onset may move, s; 10.
     gravity : g in the roll target atan(r u / g), m/s^2; the paper's 9.8.
     channels : the channels to identify (others keep the prior).
+    sway, heave, sway_heave : identify the sway's pivot point x_p, the heave k_w, or both
+        (``kinematic``); ``heave="auto"`` (default) identifies k_w where the window
+        determines it and keeps the prior's silently otherwise.
+    zero : also identify Eq. 19's yaw zero T3 (off by default).
     segmenter : a ``TrialSegmenter`` to use when no segments are given.
 
     Learned attributes
@@ -151,7 +158,8 @@ class LaavIdentifier(ParamsMixin):
                  use_commands: bool | str = "auto", refine_passes: int = 2,
                  onset_range_s: float = 10.0, gravity: float = G_DEFAULT,
                  channels: tuple[str, ...] = CHANNELS, segmenter=None,
-                 sway_heave: bool = False):
+                 sway_heave: bool = False, sway: bool = False, heave: bool | str = "auto",
+                 zero: bool = False):
         self.t_from = t_from
         self.t_to = t_to
         self.optimizer = optimizer
@@ -170,6 +178,9 @@ class LaavIdentifier(ParamsMixin):
         self.channels = channels
         self.segmenter = segmenter
         self.sway_heave = sway_heave
+        self.sway = sway
+        self.heave = heave
+        self.zero = zero
 
     # -----------------------------------------------------------------------------
     def _search(self, progress: Progress | None) -> Search:
@@ -183,6 +194,8 @@ class LaavIdentifier(ParamsMixin):
                                  f"{', '.join(CHANNELS)}")
         if not isinstance(self.seed, int | np.integer):
             raise ParameterError("seed", f"expected an integer (got {self.seed!r})")
+        if self.heave not in ("auto", True, False):
+            raise ParameterError("heave", f"expected 'auto', True or False (got {self.heave!r})")
         if self.refine_passes < 0:
             raise ParameterError("refine_passes", f"expected >= 0 (got {self.refine_passes})")
         settings: dict[str, Any] = dict(population=self.population, generations=self.generations,
@@ -225,14 +238,18 @@ class LaavIdentifier(ParamsMixin):
         # speed first: the others need its settings; the roll needs the yaw's
         speed = fit_speed(run, signals["speed"], segments.speed, cmds["speed"], "speed" in steps)
         yaw = fit_plane(run, "yaw", signals["yaw"], segments.horizontal, cmds["rudder"], speed,
-                        "yaw" in steps)
+                        "yaw" in steps, zero=bool(self.zero))
         fit_plane(run, "pitch", signals["pitch"], segments.vertical, cmds["stern"], speed,
                   "pitch" in steps)
         fit_roll(run, signals["roll"], yaw, speed, "roll" in steps, self.gravity)
-        if self.sway_heave:
+        heave = self.heave if not self.sway_heave else True
+        terms = tuple(k for k, on in (("x_p", self.sway or self.sway_heave),
+                                      ("k_w", heave is True or heave == "auto")) if on)
+        if terms:
             from uuvgen.identify.kinematic import fit_sway_heave
 
-            values, stderr, more = fit_sway_heave(trajectory, i0, i1, signals)
+            values, stderr, more = fit_sway_heave(trajectory, i0, i1, signals, terms,
+                                                  quiet=("k_w",) if heave == "auto" else ())
             ledger.set(values)
             ledger.stderr.update(stderr)
             ledger.notes.extend(more)

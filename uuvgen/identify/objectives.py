@@ -16,10 +16,11 @@ and an error in one does not propagate. With ``C``, ``S`` the state-transition t
 
 so every parameter that enters only through the targets is solved exactly, for each
 candidate, by linear least squares (variable projection): the gains K_dwz and K_ds
-(T_k = K (u_k/u_ref)^n delta_k), the roll trim c (T_k = atan(r_k u_k/g) + c u_k^2), and, when
+(T_k = K (u_k/u_ref)^n d_ref sign(delta_k) |delta_k/d_ref|^m, K (u_k/u_ref)^n delta_k
+for the paper's m = 1), the roll trim c (T_k = atan(r_k u_k/g) + c u_k^2), and, when
 the trial logs no command, each span's steady target itself (the level its response
 settles to). The optimisers search only the nonlinear parameters: damping ratios, natural
-frequencies and the speed exponents n.
+frequencies and the gains' speed and command exponents n, m.
 
 ``transition`` is the elementwise (population x samples) form of
 ``uuvgen.model.channel.Dynamics.transition``; the tests check they agree to 1e-12.
@@ -98,6 +99,25 @@ def _ranges(starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
     return np.cumsum(out)
 
 
+def step_and_free(zeta, omega_n, tau, y0, v0, t3=None) -> tuple[np.ndarray, np.ndarray]:
+    """h, f of the module doc: the response on a span is T h + f, elementwise over
+    broadcastable arrays. With Eq. 19's zero (``t3`` = T3, s) the signal is r = x + T3 x'
+    of the channel state x; x starts from x0 = y0 - T3 v0, x0' = v0 (the trial's value y0
+    and rate v0 at the span's start: exact when the state before it is settled, x'' = 0),
+    and with h' = wn^2 S, a' = -wn^2 S, S' = C - sigma S (a = C + sigma S)
+
+        h_z = h + T3 wn^2 S,   f_z = x0 (a - T3 wn^2 S) + x0' (S + T3 (C - sigma S))
+    """
+    c, s = transition(zeta, omega_n, tau)
+    sg = np.asarray(zeta, float) * np.asarray(omega_n, float)
+    a = c + sg * s
+    if t3 is None:
+        return 1.0 - a, y0 * a + v0 * s
+    lead = t3 * np.asarray(omega_n, float) ** 2 * s
+    x0 = y0 - t3 * v0
+    return 1.0 - a + lead, x0 * (a - lead) + v0 * (s + t3 * (c - sg * s))
+
+
 @dataclass(frozen=True)
 class Param:
     """A nonlinear parameter searched by the optimisers: bounds from its physical meaning;
@@ -168,7 +188,7 @@ class ChannelProblem:
     def __init__(self, channel: str, signal: Signal, spans: Spans, t_end: float, *,
                  mode: str, fixed: dict[str, float] | None = None,
                  u_ref: float = 1.0, gravity: float = G_PAPER, trim: float | None = None,
-                 backward_samples: int = 6):
+                 backward_samples: int = 6, d_ref: float = 1.0):
         self.channel = channel
         self.signal = signal
         self.spans = spans
@@ -178,6 +198,7 @@ class ChannelProblem:
         self.fixed = dict(fixed or {})
         self.params = [p for p in self.all_params if p.name not in self.fixed]
         self.u_ref = float(u_ref)
+        self.d_ref = float(d_ref)
         self.gravity = float(gravity)
         self.trim = trim
         self.backward_samples = int(backward_samples)
@@ -233,7 +254,7 @@ class ChannelProblem:
         return ChannelProblem(self.channel, self.signal, self.spans.copy_with_starts(start),
                               self.t_end, mode=self.mode, fixed=self.fixed, u_ref=self.u_ref,
                               gravity=self.gravity, trim=self.trim,
-                              backward_samples=self.backward_samples)
+                              backward_samples=self.backward_samples, d_ref=self.d_ref)
 
     def thinned(self, stride: int) -> ChannelProblem:
         """A view keeping every ``stride``-th sample of each unit (its first included),
@@ -300,7 +321,8 @@ class ChannelProblem:
             w = np.where(self.turning_s[None, :], w, v["recovery_omega_n"][:, None])
         return z, w
 
-    def _basis(self, z: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _basis(self, z: np.ndarray, w: np.ndarray, t3: np.ndarray | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
         """h, f of the module doc on every sample, (P, M). Samples whose transient has
         decayed below rounding for every candidate skip the transcendental functions."""
         p = max(z.shape[0], w.shape[0])
@@ -316,16 +338,23 @@ class ChannelProblem:
             cols = np.flatnonzero(live) if not live.all() else slice(None)
             zz = z if z.shape[1] == 1 else z[:, cols]
             ww = w if w.shape[1] == 1 else w[:, cols]
-            sg = zz * ww
-            c, s = transition(zz, ww, self.tau[cols][None, :])
-            a = c + sg * s
-            h[:, cols] = 1.0 - a
-            f[:, cols] = self.y0_s[cols][None, :] * a + self.v0_s[cols][None, :] * s
+            h[:, cols], f[:, cols] = step_and_free(
+                zz, ww, self.tau[cols][None, :], self.y0_s[cols][None, :],
+                self.v0_s[cols][None, :], t3)
         return h, f
+
+    def _zero(self, v: dict[str, np.ndarray]) -> np.ndarray | None:
+        """(P, 1) T3 of Eq. 19's zero, or None when the channel has none (or all are 0:
+        the paper's response, computed as before)."""
+        z = v.get("zero")
+        if z is None or not np.any(z != 0.0):
+            return None
+        return np.asarray(z, float)[:, None]
 
     def basis(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """h, f of the module doc (P, M) for a population ``theta`` (P, d)."""
-        return self._basis(*self._dynamics(self.full(theta)))
+        v = self.full(theta)
+        return self._basis(*self._dynamics(v), self._zero(v))
 
     def _sum(self, x: np.ndarray) -> np.ndarray:
         """Per-unit sums of (P, M) -> (P, K) (0 for empty units)."""
@@ -334,21 +363,30 @@ class ChannelProblem:
             out[:, self.nonempty] = np.add.reduceat(x, self.offsets, axis=1)
         return out
 
-    def gain_scale(self, exponent: np.ndarray) -> np.ndarray:
-        """(P, K) speed scale (u_k/u_ref)^n of the gains times the command."""
+    def gain_scale(self, v: dict[str, np.ndarray]) -> np.ndarray:
+        """(P, K) what the gain K multiplies on each span: the speed scale (u_k/u_ref)^n
+        times the command law d_ref sign(d_k) |d_k/d_ref|^m (the command d_k itself for
+        m = 1, the paper's law); ``v`` holds the population's ``gain_speed_exponent`` and
+        ``gain_command_exponent``."""
         # a speed setting of 0 (or below) is held at 0.1 % of u_ref: finite for n < 0
         u = np.maximum(np.nan_to_num(np.asarray(self.spans.speed, float)),
                        1e-3 * self.u_ref) / self.u_ref
-        n = np.asarray(exponent, float)[:, None]
+        n = np.asarray(v["gain_speed_exponent"], float)[:, None]
         scale = np.where(n == 0.0, 1.0, np.power(u[None, :], n))
-        return scale * np.nan_to_num(np.asarray(self.spans.command, float))[None, :]
+        cmd = np.nan_to_num(np.asarray(self.spans.command, float))[None, :]
+        m = np.asarray(v.get("gain_command_exponent", np.ones(len(n))), float)[:, None]
+        if np.all(m == 1.0):
+            return scale * cmd
+        d = self.d_ref
+        law = np.where(m == 1.0, cmd, d * np.sign(cmd) * np.power(np.abs(cmd) / d, m))
+        return scale * law
 
     def evaluate(self, theta: np.ndarray) -> dict[str, np.ndarray]:
         """Residuals (P, M), per-unit targets (P, K) and the solved linear parameter (P,)
         (gain, trim or NaN) of a population ``theta`` (P, d) in physical units."""
         v = self.full(theta)
         z, w = self._dynamics(v)
-        h, f = self._basis(z, w)
+        h, f = self._basis(z, w, self._zero(v))
         d = self.y[None, :] - f
         p = h.shape[0]
         lin = np.full(p, np.nan)
@@ -363,7 +401,7 @@ class ChannelProblem:
             targets = np.tile(np.asarray(self.spans.command, float), (p, 1))
             r = d - targets[:, uo] * h
         elif self.mode == "gain":
-            s = self.gain_scale(v["gain_speed_exponent"])          # (P, K)
+            s = self.gain_scale(v)                                  # (P, K)
             g = s[:, uo] * h
             den = np.sum(g * g, axis=1)
             lin = np.where(den > 0, np.sum(g * d, axis=1) / np.where(den > 0, den, 1.0), 0.0)
@@ -423,10 +461,8 @@ class ChannelProblem:
                 turn = self.turning_s[live_idx][None, :]
                 zz = np.where(turn, zz, v["recovery_zeta"][:, None])
                 ww = np.where(turn, ww, v["recovery_omega_n"][:, None])
-            cc, ss = transition(zz, ww, tau[None, :])
-            aa = cc + (zz * ww) * ss
-            h = 1.0 - aa
-            f = self.y0_s[live_idx][None, :] * aa + self.v0_s[live_idx][None, :] * ss
+            h, f = step_and_free(zz, ww, tau[None, :], self.y0_s[live_idx][None, :],
+                                 self.v0_s[live_idx][None, :], self._zero(v))
             d = self.y[live_idx][None, :] - f
         else:
             h = f = d = np.zeros((p, 0))
@@ -462,7 +498,7 @@ class ChannelProblem:
         elif self.mode == "fixed":
             return np.tile(np.asarray(self.spans.command, float), (p, 1))
         elif self.mode == "gain":
-            sc = self.gain_scale(v["gain_speed_exponent"])
+            sc = self.gain_scale(v)
             if sc.shape[0] != p:
                 sc = np.broadcast_to(sc, (p, k))
             num = np.sum(sc * (hd + sy[None, :]), axis=1)
@@ -506,7 +542,11 @@ class ChannelProblem:
         turning = bool(self.spans.turning[j]) or self.channel != "roll"
         z = v["zeta"] if turning else v["recovery_zeta"]
         w = v["omega_n"] if turning else v["recovery_omega_n"]
-        c, s = transition(z, w, np.maximum(t - start, 0.0))
+        tau = np.maximum(t - start, 0.0)
+        if v.get("zero"):
+            h, f = step_and_free(z, w, tau, y0, v0, v["zero"])
+            return target * h + f
+        c, s = transition(z, w, tau)
         sg = z * w
         e0 = y0 - target
         return target + c * e0 + s * (sg * e0 + v0)
