@@ -349,6 +349,57 @@ def generate(inputs: Inputs, model: str = "laav", transition_s: float | None = N
                       attrs=_attrs(inputs, model, motion, s.nodes))
 
 
+def generate_truth(inputs: Inputs, model: str = "laav", transition_s: float | None = None,
+                   progress=None) -> Trajectory:
+    """``generate`` without the IMU errors: the truth and the error-free IMU, computed once for
+    runs that differ only in their noise (``uuvgen batch``). Its measured IMU arrays are the
+    true ones (the same objects: not copies); :func:`with_imu_errors` adds a seed's errors.
+    ``with_imu_errors(generate_truth(inputs), inputs.imu, inputs.mission.seed, inputs)``
+    holds the arrays of ``generate(inputs)``, bit for bit."""
+    mission = inputs.mission
+    check_inputs(inputs)
+    motion, table, s = _synthesize(inputs, model, transition_s, progress)
+    dt = 1.0 / mission.rate
+    finite = _NonFinite(inputs)
+    finite.check("truth (attitude, velocity, rates)", s.att, s.vel_n, s.rate_b, s.speed)
+    finite.check("positions", s.lat, s.lon, s.depth)
+    finite.check("IMU increments", s.dtheta, s.dv)
+    vel_b = _body_velocity(inputs, model, mission, s.att, s.vel_n, s.speed)
+    t = s.t + mission.start.time
+    nav = Nav(t=t, lat=s.lat, lon=s.lon, depth=s.depth, att=s.att, vel_n=s.vel_n,
+              vel_b=vel_b, rate_b=s.rate_b, current_n=_current_rows(mission, len(t)))
+    gyro_true, accel_true = s.dtheta / dt, s.dv / dt
+    imu = ImuData(t=t[1:], gyro=gyro_true, accel=accel_true, gyro_true=gyro_true,
+                  accel_true=accel_true, dtheta=s.dtheta, dv=s.dv, dtheta_true=s.dtheta,
+                  dv_true=s.dv)
+    return Trajectory(nav=nav, imu=imu, commands=_commands(table, mission.start.time),
+                      attrs=_attrs(inputs, model, motion, s.nodes))
+
+
+def with_imu_errors(truth: Trajectory, spec: ImuSpec, seed: int,
+                    inputs: Inputs | None = None) -> Trajectory:
+    """``truth`` (from :func:`generate_truth`) with the measured IMU of ``spec`` and ``seed``
+    (``uuvgen.nav.errors.apply_imu_errors`` on its error-free increments). The truth arrays
+    are shared, not copied; ``attrs`` gets the seed. ``inputs`` (with ``spec`` as its IMU)
+    names the files in a non-finite error."""
+    from uuvgen.nav.errors import apply_imu_errors
+
+    imu = truth.imu
+    if imu is None:
+        raise ParameterError("truth", "has no IMU to add errors to")
+    dt = truth.dt
+    dtheta, dv = apply_imu_errors(imu.dtheta_true, imu.dv_true, dt, spec, seed)
+    if inputs is not None:
+        _NonFinite(inputs).check_imu((imu.dtheta_true, imu.dv_true), (dtheta, dv))
+    elif not (_all_finite(dtheta) and _all_finite(dv)):
+        raise ConfigError("the IMU errors give non-finite measured IMU increments")
+    measured = ImuData(t=imu.t, gyro=dtheta / dt, accel=dv / dt, gyro_true=imu.gyro_true,
+                       accel_true=imu.accel_true, dtheta=dtheta, dv=dv,
+                       dtheta_true=imu.dtheta_true, dv_true=imu.dv_true)
+    return Trajectory(nav=truth.nav, imu=measured, commands=truth.commands,
+                      attrs={**truth.attrs, "seed": int(seed)})
+
+
 def generate_to_file(inputs: Inputs, path, model: str = "laav",
                      transition_s: float | None = None, force: bool = False,
                      progress=None) -> dict:

@@ -1,0 +1,5 @@
+"""``uuvgen batch``: Monte Carlo studies, truths computed once, runs on Dask.
+
+``study`` (the file), ``draws`` (distributions), ``planner`` (runs, seeds, shared truths),
+``store`` (local or fsspec output), ``manifest``, ``runner`` (Dask), ``summary``.
+"""
