@@ -267,7 +267,9 @@ def run_batch(plan: Plan, output: str | os.PathLike, *, workers: int | None = No
             "resumed": len(kept), "truths": len(plan.truths),
             "wall_s": round(time.perf_counter() - t_start, 3),
             "first_failure": ({"run": failed[0]["run"], "file": failed[0]["file"],
-                               "error": failed[0]["error"]} if failed else None)}
+                               "error": failed[0]["error"],
+                               "exit_code": failed[0].get("exit_code") or 1}
+                              if failed else None)}
 
 
 def _execute(c, plan: Plan, todo: list[RunSpec], store: Store, meta: dict, manifest: Manifest,
@@ -295,7 +297,7 @@ def _execute(c, plan: Plan, todo: list[RunSpec], store: Store, meta: dict, manif
         try:
             rec = f.result()
         except Exception as exc:  # noqa: BLE001 - a failed run is recorded, the batch goes on
-            rec = {"status": "failed", "error": _one_line(exc)}
+            rec = {"status": "failed", "error": _one_line(exc), "exit_code": _exit_code(exc)}
         manifest.record(run.run, **rec)
         done += 1
         if progress is not None:
@@ -305,6 +307,18 @@ def _execute(c, plan: Plan, todo: list[RunSpec], store: Store, meta: dict, manif
         manifest.maybe_save(save_every_s)
         f.release()
     return done
+
+
+def _exit_code(exc: BaseException) -> int:
+    """The exit code a failed run stands for: its error's, 5 for a worker that kept dying
+    (out of memory, killed), else 1."""
+    from uuvgen.errors import EXIT_INTERNAL, EXIT_RESOURCE
+
+    if isinstance(exc, UuvgenError):
+        return exc.exit_code
+    if type(exc).__name__ == "KilledWorker" or isinstance(exc, MemoryError | OSError):
+        return EXIT_RESOURCE
+    return EXIT_INTERNAL
 
 
 def _one_line(exc: BaseException) -> str:

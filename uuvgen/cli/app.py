@@ -33,6 +33,7 @@ def _register() -> None:
         return
     _registered = True
     from uuvgen.cli import (
+        batch,
         check,
         evaluate,
         export,
@@ -46,7 +47,7 @@ def _register() -> None:
     )
 
     for module in (generate, check, schema, import_, evaluate, segment, identify, export, plot,
-                   info):
+                   info, batch):
         module.register(app)
 
 
