@@ -25,6 +25,7 @@ test-slow: $(STAMP)
 
 bench: $(STAMP)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+	@for b in benchmarks/batch_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
 figures: $(STAMP)
 	$(PY) docs/make_figures.py docs/figures

@@ -32,6 +32,7 @@ from uuvgen.errors import InputError
 FORMAT = "uuvgen-batch-manifest"
 VERSION = 1
 STATUSES = ("pending", "done", "failed")
+SAVE_SHARE = 0.05   # of the client's time at most spent rewriting the manifest
 
 
 def _now() -> str:
@@ -46,6 +47,7 @@ class Manifest:
         self.doc = doc
         self.by_id = {r["run"]: r for r in doc["runs"]}
         self._saved = 0.0
+        self._cost = 0.0
 
     @classmethod
     def new(cls, store: Store, plan: Plan) -> Manifest:
@@ -76,7 +78,7 @@ class Manifest:
         try:
             doc = json.loads(raw)
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise InputError(f"{where}: not a batch manifest (not JSON: {exc.msg if hasattr(exc, 'msg') else exc})") from None
+            raise InputError(f"{where}: not a batch manifest (not JSON: {exc})") from None
         if not isinstance(doc, dict) or doc.get("format") != FORMAT:
             raise InputError(f"{where}: not a batch manifest (format is not {FORMAT!r})")
         if doc.get("version") != VERSION:
@@ -107,11 +109,15 @@ class Manifest:
         self.doc["updated"] = _now()
         self.doc["counts"] = self.counts()
         data = json.dumps(self.doc, indent=1, allow_nan=False, default=str).encode()
+        t0 = time.monotonic()
         self.store.write_bytes(MANIFEST, data + b"\n")
         self._saved = time.monotonic()
+        self._cost = self._saved - t0
 
     def maybe_save(self, every_s: float = 2.0) -> None:
-        """Save when the last save is older than ``every_s`` (a kill loses at most that
-        much bookkeeping: those runs are redone on resume)."""
-        if time.monotonic() - self._saved >= every_s:
+        """Save when the last save is older than ``every_s``, or sooner while saving is
+        cheap: at most every ``SAVE_SHARE`` of the time goes to it (a small manifest is
+        saved after every run). A kill loses at most that much bookkeeping: those runs are
+        redone on resume."""
+        if time.monotonic() - self._saved >= min(every_s, self._cost / SAVE_SHARE):
             self.save()

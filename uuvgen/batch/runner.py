@@ -203,16 +203,17 @@ def verify_done(store: Store, old: Manifest, plan: Plan, threads: int = 4) -> di
 
 
 def prepare_output(store: Store, plan: Plan, resume: bool, force: bool) -> tuple[Manifest, dict]:
-    """The new manifest (with the verified records of a resumed batch) and those records."""
-    store.prepare()
+    """The new manifest (with the verified records of a resumed batch) and those records.
+    Writes nothing: the output is created by :meth:`Store.prepare` once work can start."""
+    store.check()
     old = Manifest.read(store)
     runs = [n for n in store.names() if n.startswith("run-") and n.endswith(".h5")]
     if old is None and resume and runs:
         raise ParameterError("resume", f"{store.path(MANIFEST)}: no manifest beside the run "
-                                       "files; nothing to resume from (replace the batch: force)")
+                                       "files; nothing to resume from")
     if not resume and not force and (old is not None or runs):
-        raise ParameterError("output", f"{store.url}: holds a batch; resume it, or replace it "
-                                       "(force)")
+        raise ParameterError(("resume", "force"), f"{store.url}: holds a batch; resume it or "
+                                                  "start over")
     kept: dict[int, dict] = {}
     if resume and old is not None:
         study = old.doc.get("study", {})
@@ -243,23 +244,27 @@ def run_batch(plan: Plan, output: str | os.PathLike, *, workers: int | None = No
     t_start = time.perf_counter()
     store = Store(output)
     manifest, kept = prepare_output(store, plan, resume, force)
-    manifest.save()
     todo = [r for r in plan.runs if r.run not in kept]
     total = len(plan.runs)
     done = len(kept)
-    if progress is not None:
-        progress(done, total)
     meta = {"study": plan.study.name, "sha256": plan.sha256, "command_line": command_line}
-    try:
-        if todo:
-            with client(workers, scheduler, memory_limit, processes) as c:
-                n_workers, limit = _worker_limits(c)
-                check_memory(plan, limit)
+    with contextlib.ExitStack() as stack:
+        c = None
+        if todo:  # a scheduler that does not answer leaves no output behind
+            c = stack.enter_context(client(workers, scheduler, memory_limit, processes))
+            n_workers, limit = _worker_limits(c)
+            check_memory(plan, limit)
+        store.prepare()
+        manifest.save()
+        if progress is not None:
+            progress(done, total)
+        try:
+            if c is not None:
                 done = _execute(c, plan, todo, store, meta, manifest, n_workers, done, total,
                                 progress, on_result, save_every_s)
-    finally:
-        manifest.save()
-        store.sweep()
+        finally:
+            manifest.save()
+            store.sweep()
     counts = manifest.counts()
     failed = [r for r in manifest.runs() if r["status"] != "done"]
     return {"study": plan.study.name, "output": store.url, "runs": total,

@@ -15,10 +15,23 @@ import tempfile
 import uuid
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from uuvgen.errors import ParameterError
 
 CHUNK = 1 << 22
+
+
+def _fsspec() -> Any:
+    """fsspec (the ``batch`` extra), for an output that is a URL."""
+    import importlib
+
+    try:
+        return importlib.import_module("fsspec")
+    except ImportError:
+        from uuvgen.errors import UsageError
+
+        raise UsageError("an output URL needs fsspec: pip install 'uuvgen[batch]'") from None
 
 
 def file_sha256(path: str | os.PathLike) -> str:
@@ -48,29 +61,29 @@ class Store:
 
     # fsspec is imported lazily (a local batch never needs it)
     @property
-    def fs(self):
-        import fsspec
-
-        fs, _, paths = fsspec.get_fs_token_paths(self.root)
-        return fs
+    def fs(self) -> Any:
+        return _fsspec().get_fs_token_paths(self.root)[0]
 
     def _remote(self, name: str) -> str:
-        import fsspec
-
-        _, _, paths = fsspec.get_fs_token_paths(self.root)
+        paths = _fsspec().get_fs_token_paths(self.root)[2]
         return f"{paths[0].rstrip('/')}/{name}"
 
-    def prepare(self) -> None:
-        """Create the output directory (its parent must exist, for a local one)."""
+    def check(self) -> None:
+        """Refuse a local output whose parent is missing or that is not a directory."""
         if self.local is not None:
             if not self.local.parent.is_dir():
                 raise ParameterError("output", f"{self.local}: directory {self.local.parent} "
                                                "does not exist")
             if self.local.exists() and not self.local.is_dir():
                 raise ParameterError("output", f"{self.local}: is not a directory")
+
+    def prepare(self) -> None:
+        """Create the output directory (its parent must exist, for a local one)."""
+        self.check()
+        if self.local is not None:
             self.local.mkdir(exist_ok=True)
         else:
-            self.fs.makedirs(self._remote(""), exist_ok=True)
+            self.fs.makedirs(self._remote("").rstrip("/"), exist_ok=True)
 
     def path(self, name: str) -> str:
         return str(self.local / name) if self.local is not None else self._remote(name)
@@ -117,7 +130,7 @@ class Store:
 
         self.write_file(name, write)
 
-    def write_file(self, name: str, writer: Callable[[Path], None]) -> tuple[str, int]:
+    def write_file(self, name: str, writer: Callable[[Path], Any]) -> tuple[str, int]:
         """Make ``name`` with ``writer(path)`` (a local path it creates) and publish it,
         replacing an older one; returns (sha256, bytes) of what was published."""
         if self.local is not None:

@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 from typing import Any, Literal
 
-from pydantic import BaseModel, Field, model_validator
+from pydantic import BaseModel, Field, field_validator, model_validator
 
 from uuvgen.config.base import Model, Name
 from uuvgen.config.imu import AccelErrors, GyroErrors
@@ -120,12 +120,17 @@ class Study(Model):
     vary: dict[str, Distribution] = Field(default_factory=dict)
     vehicle_spread: VehicleSpread | None = None
 
-    @model_validator(mode="after")
-    def _keys(self):
-        for key, dist in self.vary.items():
+    @field_validator("vary")
+    @classmethod
+    def _keys(cls, vary: dict[str, Distribution]) -> dict[str, Distribution]:
+        for key, dist in vary.items():
             problem = key_problem(key, dist)
             if problem:
                 raise ValueError(f"{key}: {problem}")
+        return vary
+
+    @model_validator(mode="after")
+    def _seeds(self):
         if self.seeds == "sequential" and self.seed + self.runs > 2**63:
             raise ValueError("seed + runs must stay below 2**63 with sequential seeds")
         return self

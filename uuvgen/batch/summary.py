@@ -100,7 +100,7 @@ def aggregate(manifest: Manifest, per_run: dict[int, dict[str, Any]]) -> dict[st
 
 
 def summarize(output: str, *, workers: int | None = None, scheduler: str | None = None,
-              memory_limit: str | int | None = "auto", plot: bool = True,
+              memory_limit: str | int | None = "auto", plot: bool = True, processes: bool = True,
               progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
     """Compute the metrics of every done run of the batch in ``output``; write
     ``summary.json`` (and ``summary.png``) there; return the summary."""
@@ -122,7 +122,7 @@ def summarize(output: str, *, workers: int | None = None, scheduler: str | None 
         from uuvgen.batch.runner import _dask, client
 
         distributed = _dask()
-        with client(workers, scheduler, memory_limit) as c:
+        with client(workers, scheduler, memory_limit, processes) as c:
             futs = {c.submit(run_metrics, store, r["file"], names, pure=False): r["run"]
                     for r in done}
             for i, f in enumerate(distributed.as_completed(list(futs), loop=c.loop)):

@@ -45,6 +45,9 @@ def register(app: typer.Typer) -> None:
                                            help="Local cluster: worker processes (default: one per core)."),
         scheduler: str | None = typer.Option(None, "--scheduler",
                                              help="An existing Dask scheduler, e.g. tcp://head:8786."),
+        threads: bool = typer.Option(False, "--threads",
+                                     help="Local cluster: workers are threads of this process "
+                                          "(quick to start; for small runs)."),
         memory_limit: str = typer.Option("auto", "--memory-limit",
                                          help="Local cluster: memory per worker, e.g. '4 GiB' (default: "
                                               "the machine's, shared)."),
@@ -59,11 +62,14 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         import sys
 
+        if scheduler is not None and (threads or workers is not None):
+            fail("batch: --workers and --threads are for the local cluster; an existing one "
+                 "(--scheduler) has its own workers")
         if summary is not None:
             if study is not None or output is not None:
                 fail("batch: --summary takes the batch's directory alone (no STUDY, no -o)")
             with parameters(FLAGS):
-                result = _summary(summary, workers, scheduler, memory_limit, plot)
+                result = _summary(summary, workers, scheduler, memory_limit, plot, not threads)
             if as_json:
                 print_json(result)
             elif not quiet:
@@ -81,6 +87,7 @@ def register(app: typer.Typer) -> None:
             fail(f"batch: --runs: must be >= 1 (got {runs})")
         if seed is not None and not 0 <= seed < 2**63:
             fail(f"batch: --seed: must be in [0, 2**63) (got {seed})")
+        assert study is not None and output is not None  # (fail() exits)
         if is_study(study):
             spec, text = load_study(study)
             updates = {k: v for k, v in (("runs", runs), ("seed", seed)) if v is not None}
@@ -92,11 +99,12 @@ def register(app: typer.Typer) -> None:
         else:
             if runs is None:
                 fail(f"batch: {study} is a mission; give --runs N (or a study file)")
+            assert runs is not None
             spec, text = study_for_mission(study, runs, seed)
         with parameters(FLAGS):
             plan = make_plan(spec, study, text)
             result = _run(plan, output, workers, scheduler, memory_limit, resume, force,
-                          " ".join(sys.argv))
+                          not threads, " ".join(sys.argv))
         bad = result["first_failure"]
         if as_json:
             print_json(result)
@@ -127,21 +135,22 @@ def _bar(label: str):
     return cm()
 
 
-def _run(plan, output, workers, scheduler, memory_limit, resume, force, command_line) -> dict:
+def _run(plan, output, workers, scheduler, memory_limit, resume, force, processes,
+         command_line) -> dict:
     from uuvgen.batch.runner import run_batch
 
     with _bar("runs") as progress:
         return run_batch(plan, output, workers=workers, scheduler=scheduler,
                          memory_limit=memory_limit, resume=resume, force=force,
-                         progress=progress, command_line=command_line)
+                         processes=processes, progress=progress, command_line=command_line)
 
 
-def _summary(output, workers, scheduler, memory_limit, plot) -> dict:
+def _summary(output, workers, scheduler, memory_limit, plot, processes) -> dict:
     from uuvgen.batch.summary import summarize
 
     with _bar("summary") as progress:
         return summarize(output, workers=workers, scheduler=scheduler, memory_limit=memory_limit,
-                         plot=plot, progress=progress)
+                         plot=plot, processes=processes, progress=progress)
 
 
 def _print_result(r: dict) -> None:
