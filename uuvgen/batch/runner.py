@@ -287,8 +287,7 @@ def _execute(c, plan: Plan, todo: list[RunSpec], store: Store, meta: dict, manif
               for i in needed}
     per_truth = {i: sum(1 for r in todo if r.truth == i) for i in needed}
     if len(needed) <= BROADCAST_MAX_TRUTHS and max(per_truth.values()) > 1 and n_workers > 1:
-        distributed.wait(list(truths.values()))
-        ok = [f for f in truths.values() if f.status == "finished"]
+        ok = [f for f in truths.values() if f.exception() is None]  # (waits for each)
         if ok:
             c.replicate(ok)  # every worker holds every truth before the runs start
     futures = {}
