@@ -65,6 +65,7 @@ nav:
       - export: guide/export.md
       - plot: guide/plot.md
       - info: guide/info.md
+      - batch: guide/batch.md
       - The paper end to end: guide/walkthrough.md
   - The model:
       - model/index.md
