@@ -93,3 +93,4 @@ nav:
       - uuvgen.evaluate: reference/evaluate.md
       - uuvgen.io: reference/io.md
       - uuvgen.plot: reference/plot.md
+      - uuvgen.batch: reference/batch.md

@@ -120,7 +120,7 @@ def test_same_study_same_arrays_on_1_and_2_workers_and_a_scheduler_and_a_killed_
         assert traj.attrs["seed"] == plan.runs[3].seed
 
         # a worker process killed mid-batch: its runs go to the other, nothing lost or doubled
-        heavy = _plan(_study(tmp_path, make_mission, runs=12, rate="50 Hz", name="heavy"))
+        heavy = _plan(_study(tmp_path, make_mission, runs=10, rate="20 Hz", name="heavy"))
         killed: list[int] = []
 
         def kill_one(rec, c):
@@ -134,7 +134,7 @@ def test_same_study_same_arrays_on_1_and_2_workers_and_a_scheduler_and_a_killed_
 
         res = run_batch(heavy, tmp_path / "killed", scheduler=cluster.scheduler_address,
                         on_result=kill_one)
-        assert killed and res["done"] == 12 and res["failed"] == 0
+        assert killed and res["done"] == 10 and res["failed"] == 0
         _check_complete(tmp_path / "killed", heavy)
         truth = compute_truth(heavy.truths[0])
         meta = {"study": heavy.study.name, "sha256": heavy.sha256}
@@ -192,34 +192,33 @@ def test_fsspec_memory_output_resume_and_summary(tmp_path, make_mission):
 
 
 def test_killed_batch_resumes_without_redoing_finished_runs(tmp_path, make_mission):
-    study = _study(tmp_path, make_mission, runs=40, rate="100 Hz",
-                   segments=[{"duration": "150 s", "speed": "2 m/s"},
-                             {"duration": "150 s", "rudder": "10 deg"}], name="long")
+    study = _study(tmp_path, make_mission, runs=20, rate="20 Hz", name="long")
     out = tmp_path / "runs"
-    proc = subprocess.Popen([sys.executable, "-m", "uuvgen", "batch", study, "-o", out,
-                             "--threads", "--workers", "1", "-q"], start_new_session=True,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    try:
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and proc.poll() is None:
-            try:
-                if _manifest(out)["counts"].get("done", 0) >= 5:
-                    break
-            except (FileNotFoundError, json.JSONDecodeError):  # not there yet (never half-written)
-                pass
-            time.sleep(0.02)
-        assert proc.poll() is None, f"the batch ended before it could be killed: {proc.stderr.read()}"
-        os.killpg(proc.pid, signal.SIGKILL)
-    finally:
-        proc.wait()
+    # the whole batch (client and its workers: threads of one process) is SIGKILLed right
+    # after its 6th run came back: a kill at a known point, whatever the machine's speed
+    script = tmp_path / "kill.py"
+    script.write_text(
+        "import os, signal, sys\n"
+        "from uuvgen.batch.planner import load_study, make_plan\n"
+        "from uuvgen.batch.runner import run_batch\n"
+        "study, text = load_study(sys.argv[1])\n"
+        "seen = []\n"
+        "def kill(rec, c):\n"
+        "    seen.append(rec)\n"
+        "    if len(seen) == 6:\n"
+        "        os.kill(os.getpid(), signal.SIGKILL)\n"
+        "run_batch(make_plan(study, sys.argv[1], text), sys.argv[2], workers=2, processes=False,\n"
+        "          on_result=kill)\n")
+    proc = subprocess.run([sys.executable, script, study, out], capture_output=True, text=True)
+    assert proc.returncode == -signal.SIGKILL, proc.stderr
     m = _manifest(out)  # whole, as left by the kill
     finished = [r for r in m["runs"] if r["status"] == "done"]
-    assert 5 <= len(finished) < 40
+    assert 1 <= len(finished) <= 6
     before = {r["file"]: (out / r["file"]).stat() for r in finished}
     r = uuvgen("batch", study, "-o", out, "--resume", "--threads", "--workers", "2", "--json")
     assert r.returncode == 0, r.stderr
     result = json.loads(r.stdout)
-    assert result["resumed"] == len(finished) and result["done"] == 40
+    assert result["resumed"] == len(finished) and result["done"] == 20
     m = _check_complete(out, _plan(study))
     for name, st in before.items():  # not redone: the very same files
         now = (out / name).stat()

@@ -248,3 +248,48 @@ def test_truth_plus_noise_is_generate_bit_for_bit(mission):
         assert run.attrs["seed"] == seed
     assert not np.array_equal(with_imu_errors(truth, inputs.imu, 0).imu.dv,
                               with_imu_errors(truth, inputs.imu, 1).imu.dv)
+
+
+# ---- resources and the command's help ------------------------------------------------
+def test_a_run_larger_than_a_workers_memory_is_refused_before_it_starts(mission):
+    from uuvgen.batch.runner import check_memory, parse_memory
+    from uuvgen.errors import ParameterError
+    from uuvgen.generate import BYTES_PER_SAMPLE
+
+    plan = make_plan(study_for_mission(mission, 2)[0], mission, "")
+    samples = 40 * 10 + 1  # 40 s at 10 Hz
+    check_memory(plan, samples * BYTES_PER_SAMPLE / 0.79)
+    with pytest.raises(ParameterError, match="memory_limit: a run of 401 samples needs about"):
+        check_memory(plan, samples * BYTES_PER_SAMPLE / 0.81)
+    assert parse_memory("4 GiB") == 4 * 2**30 and parse_memory("auto") == "auto"
+    with pytest.raises(ParameterError, match="memory_limit: expected 'auto' or a size"):
+        parse_memory("lots")
+
+
+def test_help_points_at_the_guide_page():
+    import os
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "uuvgen", "batch", "--help"], capture_output=True,
+                       text=True, env={**os.environ, "COLUMNS": "200"})
+    assert r.returncode == 0 and "Guide: docs/guide/batch.md" in r.stdout, r.stdout + r.stderr
+
+
+def _mark_step(traj, run):
+    import dataclasses
+
+    return dataclasses.replace(traj, attrs={**traj.attrs, "step_seed": run.seed})
+
+
+def test_run_steps_extend_a_run_and_extra_fields_pass_through(mission):
+    from uuvgen.batch.runner import compute_truth, make_run
+
+    plan = make_plan(study_for_mission(mission, 2)[0], mission, "")
+    truth = compute_truth(plan.truths[0])
+    r = plan.runs[1]
+    meta = {"study": "s", "sha256": "x", "steps": [_mark_step]}
+    run = make_run(truth, r, meta)
+    assert run.attrs["step_seed"] == r.seed and run.attrs["batch_run"] == r.run
+    assert run.nav is truth.nav  # the truth is shared, not copied
+    assert "step_seed" not in make_run(truth, r, {**meta, "steps": []}).attrs

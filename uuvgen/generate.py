@@ -396,8 +396,10 @@ def with_imu_errors(truth: Trajectory, spec: ImuSpec, seed: int,
     measured = ImuData(t=imu.t, gyro=dtheta / dt, accel=dv / dt, gyro_true=imu.gyro_true,
                        accel_true=imu.accel_true, dtheta=dtheta, dv=dv,
                        dtheta_true=imu.dtheta_true, dv_true=imu.dv_true)
-    return Trajectory(nav=truth.nav, imu=measured, commands=truth.commands,
-                      attrs={**truth.attrs, "seed": int(seed)})
+    import dataclasses
+
+    # replace: whatever else the truth carries passes through unchanged
+    return dataclasses.replace(truth, imu=measured, attrs={**truth.attrs, "seed": int(seed)})
 
 
 def generate_to_file(inputs: Inputs, path, model: str = "laav",

@@ -14,7 +14,7 @@ Format (``format: uuvgen-batch-manifest``, ``version: 1``)::
      "updated": "2026-12-15T12:00:00Z", "counts": {"done": 3, "pending": 17, "failed": 0},
      "runs": [{"run": 0, "file": "run-000000.h5", "mission": 0, "index": 0, "truth": 0,
                "seed": 123, "imu": "tactical.yaml", "draws": {...}, "status": "done",
-               "wall_s": 0.41, "bytes": 107545712, "sha256": "...", "worker": "...",
+               "wall_s": 0.41, "cpu_s": 0.25, "bytes": 107545712, "sha256": "...", "worker": "...",
                "error": null}, ...]}
 """
 
@@ -63,7 +63,8 @@ class Manifest:
             "updated": _now(), "counts": {},
             "runs": [{"run": r.run, "file": r.name, "mission": r.mission, "index": r.index,
                       "truth": r.truth, "seed": r.seed, "imu": r.imu_file, "draws": r.draws,
-                      "status": "pending", "wall_s": None, "bytes": None, "sha256": None,
+                      "status": "pending", "wall_s": None, "cpu_s": None, "bytes": None,
+                      "sha256": None,
                       "worker": None, "error": None} for r in plan.runs],
         }
         return cls(store, doc)

@@ -44,11 +44,21 @@ def compute_truth(spec: TruthSpec):
     return generate_truth(spec.inputs, model=spec.model)
 
 
+#: Per-run steps after the IMU errors, ``step(trajectory, run) -> trajectory`` (e.g. the noise
+#: of aiding sensors, drawn from ``run.seed``). Whatever a step adds to the trajectory is
+#: written with the run as ``write_trajectory`` writes it; the truth's own extra groups pass
+#: through ``with_imu_errors`` unchanged. The list is sent with the tasks (steps must be
+#: importable functions), so a step registered in the client runs on every worker.
+RUN_STEPS: list[Callable[[Any, RunSpec], Any]] = []
+
+
 def make_run(truth, run: RunSpec, meta: dict[str, Any]):
     """The trajectory of one run: ``truth`` with the run's IMU errors and batch attributes."""
     from uuvgen.generate import with_imu_errors
 
     traj = with_imu_errors(truth, run.imu, run.seed)
+    for step in meta.get("steps", RUN_STEPS):
+        traj = step(traj, run)
     attrs = dict(traj.attrs)
     attrs.update({
         "imu_file": run.imu_file,
@@ -70,10 +80,11 @@ def run_one(truth, run: RunSpec, store: Store, meta: dict[str, Any]) -> dict[str
     """Make and publish one run; returns its manifest record."""
     from uuvgen.io.artefact import write_trajectory
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     traj = make_run(truth, run, meta)
     digest, size = store.write_file(run.name, lambda p: write_trajectory(p, traj, force=True))
-    return {"status": "done", "wall_s": round(time.perf_counter() - t0, 4), "bytes": size,
+    return {"status": "done", "wall_s": round(time.perf_counter() - t0, 4),
+            "cpu_s": round(time.thread_time() - c0, 4), "bytes": size,
             "sha256": digest, "worker": _worker_name(), "error": None}
 
 
@@ -224,8 +235,8 @@ def prepare_output(store: Store, plan: Plan, resume: bool, force: bool) -> tuple
         kept = verify_done(store, old, plan)
     manifest = Manifest.new(store, plan)
     for rid, rec in kept.items():
-        manifest.record(rid, **{k: rec.get(k) for k in ("status", "wall_s", "bytes", "sha256",
-                                                        "worker", "error")})
+        manifest.record(rid, **{k: rec.get(k) for k in ("status", "wall_s", "cpu_s", "bytes",
+                                                        "sha256", "worker", "error")})
     return manifest, kept
 
 
@@ -247,7 +258,8 @@ def run_batch(plan: Plan, output: str | os.PathLike, *, workers: int | None = No
     todo = [r for r in plan.runs if r.run not in kept]
     total = len(plan.runs)
     done = len(kept)
-    meta = {"study": plan.study.name, "sha256": plan.sha256, "command_line": command_line}
+    meta = {"study": plan.study.name, "sha256": plan.sha256, "command_line": command_line,
+            "steps": list(RUN_STEPS)}
     with contextlib.ExitStack() as stack:
         c = None
         if todo:  # a scheduler that does not answer leaves no output behind
