@@ -257,9 +257,9 @@ def test_a_run_larger_than_a_workers_memory_is_refused_before_it_starts(mission)
     from uuvgen.generate import BYTES_PER_SAMPLE
 
     plan = make_plan(study_for_mission(mission, 2)[0], mission, "")
-    samples = 40 * 10 + 1  # 40 s at 10 Hz
+    samples = 40 * 10  # 40 s at 10 Hz
     check_memory(plan, samples * BYTES_PER_SAMPLE / 0.79)
-    with pytest.raises(ParameterError, match="memory_limit: a run of 401 samples needs about"):
+    with pytest.raises(ParameterError, match="memory_limit: a run of 400 samples needs about"):
         check_memory(plan, samples * BYTES_PER_SAMPLE / 0.81)
     assert parse_memory("4 GiB") == 4 * 2**30 and parse_memory("auto") == "auto"
     with pytest.raises(ParameterError, match="memory_limit: expected 'auto' or a size"):

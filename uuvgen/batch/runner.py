@@ -30,7 +30,7 @@ from uuvgen.batch.planner import MANIFEST, Plan, RunSpec, TruthSpec
 from uuvgen.batch.store import Store
 from uuvgen.errors import ParameterError, UuvgenError
 
-CONNECT_TIMEOUT_S = 5.0       # an existing scheduler must answer within this
+CONNECT_TIMEOUT_S = 3.0       # an existing scheduler must answer within this
 BROADCAST_MAX_TRUTHS = 16     # replicate truths to every worker when there are at most this many
 
 
