@@ -35,11 +35,9 @@ def _fsspec() -> Any:
 
 
 def file_sha256(path: str | os.PathLike) -> str:
-    h = hashlib.sha256()
+    """The sha256 of a local file (read into one reused buffer)."""
     with open(path, "rb") as f:
-        while chunk := f.read(CHUNK):
-            h.update(chunk)
-    return h.hexdigest()
+        return hashlib.file_digest(f, "sha256").hexdigest()
 
 
 class Store:
