@@ -13,6 +13,7 @@ import sys
 import time
 import uuid
 
+import distributed  # noqa: F401  (uuvgen[batch], installed by make install: never skipped)
 import numpy as np
 import pytest
 from helpers import write_yaml
@@ -20,8 +21,6 @@ from helpers import write_yaml
 from uuvgen.batch.planner import MANIFEST, load_study, make_plan
 from uuvgen.batch.runner import compute_truth, make_run, run_batch
 from uuvgen.io.artefact import read_trajectory
-
-pytest.importorskip("distributed", reason="uuvgen[batch] is installed by make install")
 
 SEGMENTS = [{"duration": "60 s", "speed": "2 m/s"}, {"duration": "60 s", "rudder": "10 deg"}]
 IMU = {"schema_version": 1, "name": "t",
