@@ -272,3 +272,29 @@ def test_mission_shorthand_and_cli_summary(tmp_path, make_mission):
     assert s["missions"]["0"]["metrics"]["drift"]["horizontal_m_max"]["n"] == 3
     r = uuvgen("batch", mission, "-o", tmp_path / "x")
     assert r.returncode == 2 and "give --runs N" in r.stderr
+
+
+def _fail_run_2(traj, run):
+    from uuvgen.errors import ConfigError
+
+    if run.index == 2:
+        raise ConfigError("run 2: the drawn values cannot be computed")
+    return traj
+
+
+def test_a_failed_run_is_recorded_and_the_others_finish(tmp_path, make_mission, monkeypatch):
+    import uuvgen.batch.runner as runner
+
+    plan = _plan(_study(tmp_path, make_mission, runs=5))
+    monkeypatch.setattr(runner, "RUN_STEPS", [_fail_run_2])
+    res = run_batch(plan, tmp_path / "out", workers=2, processes=False)
+    assert (res["done"], res["failed"], res["pending"]) == (4, 1, 0)
+    assert res["first_failure"] == {"run": 2, "file": plan.runs[2].name, "exit_code": 2,
+                                    "error": "run 2: the drawn values cannot be computed"}
+    m = _manifest(tmp_path / "out")
+    assert [r["status"] for r in m["runs"]] == ["done", "done", "failed", "done", "done"]
+    assert not (tmp_path / "out" / plan.runs[2].name).exists()
+    # resume redoes only the failed run
+    monkeypatch.setattr(runner, "RUN_STEPS", [])
+    again = run_batch(plan, tmp_path / "out", resume=True, workers=1, processes=False)
+    assert again["resumed"] == 4 and again["done"] == 5
