@@ -95,7 +95,7 @@ def test_same_study_same_arrays_on_1_and_2_workers_and_a_scheduler_and_a_killed_
     two = run_batch(plan, tmp_path / "w2", workers=2, processes=False)
     assert one["done"] == two["done"] == 20
     cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                           dashboard_address=None)
+                           dashboard_address=":0")
     try:
         sched = run_batch(plan, tmp_path / "sched", scheduler=cluster.scheduler_address)
         assert sched["done"] == 20

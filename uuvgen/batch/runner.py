@@ -156,7 +156,7 @@ def client(workers: int | None = None, scheduler: str | None = None,
         raise ParameterError("workers", f"must be an integer >= 1 (got {workers!r})")
     cluster = distributed.LocalCluster(
         n_workers=n, threads_per_worker=1, processes=processes,
-        memory_limit=parse_memory(memory_limit), dashboard_address=None,
+        memory_limit=parse_memory(memory_limit), dashboard_address=":0",
         silence_logs=logging.CRITICAL)
     try:
         c = distributed.Client(cluster, set_as_default=False)
