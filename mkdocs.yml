@@ -67,6 +67,7 @@ nav:
       - export: guide/export.md
       - plot: guide/plot.md
       - info: guide/info.md
+      - batch: guide/batch.md
       - The paper end to end: guide/walkthrough.md
   - The model:
       - model/index.md
@@ -96,3 +97,4 @@ nav:
       - uuvgen.evaluate: reference/evaluate.md
       - uuvgen.io: reference/io.md
       - uuvgen.plot: reference/plot.md
+      - uuvgen.batch: reference/batch.md

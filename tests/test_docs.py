@@ -14,7 +14,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMANDS = ("generate", "check", "schema", "import", "evaluate", "segment", "identify",
-            "export", "plot", "info")
+            "export", "plot", "info", "navigate", "batch")
 
 
 @pytest.fixture(scope="module")

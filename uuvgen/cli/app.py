@@ -71,6 +71,7 @@ def _register() -> None:
         return
     _registered = True
     from uuvgen.cli import (
+        batch,
         check,
         evaluate,
         export,
@@ -85,7 +86,7 @@ def _register() -> None:
     )
 
     for module in (generate, check, schema, import_, evaluate, segment, identify, export, plot,
-                   info, navigate):
+                   info, navigate, batch):
         module.register(app)
 
 
