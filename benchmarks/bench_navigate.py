@@ -73,8 +73,8 @@ def main() -> int:
             r = navigate_trajectory(t, a, use=use.split(","), initial_error="drawn", seed=1)
             dr, ne = r.report["drift"], r.report["nees"]
             nis = ", ".join(f"{k} {v['mean']:.2f}" for k, v in r.report["nis"].items())
-            verdict = "" if bar is None else (" (bar %.1f %%: %s)" % (
-                bar, "met" if dr["horizontal_max_pct_distance"] < bar else "NOT met"))
+            met = "met" if dr["horizontal_max_pct_distance"] < (bar or 0) else "NOT met"
+            verdict = "" if bar is None else f" (bar {bar:.1f} %: {met})"
             if bar is not None:
                 ok &= dr["horizontal_max_pct_distance"] < bar
             print(f"  {imu:9s} {use:32s} max {dr['horizontal_max_m']:7.2f} m = "

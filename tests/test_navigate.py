@@ -13,8 +13,19 @@ from uuvgen.nav import earth
 from uuvgen.nav.rotation import dcm_from_quat, dcm_nb, euler_from_dcm
 from uuvgen.nav.strapdown import Strapdown
 from uuvgen.navigate import consistency as cons
-from uuvgen.navigate.errorstate import (ACCEL, ATT, GYRO, POS, VEL, ErrorModel, ProcessNoise,
-                                        attitude_error, discretise, earth_rates, skew)
+from uuvgen.navigate.errorstate import (
+    ACCEL,
+    ATT,
+    GYRO,
+    POS,
+    VEL,
+    ErrorModel,
+    ProcessNoise,
+    attitude_error,
+    discretise,
+    earth_rates,
+    skew,
+)
 from uuvgen.navigate.filter import Aiding, run
 
 SEGMENTS = [{"duration": "100 s", "speed": "2.5 m/s"},

@@ -399,16 +399,16 @@ def generate_truth(inputs: Inputs, model: str = "laav", transition_s: float | No
     holds the arrays of ``generate(inputs)``, bit for bit."""
     mission = inputs.mission
     check_inputs(inputs)
-    motion, table, s = _synthesize(inputs, model, transition_s, progress)
+    motion, table, s, field = _synthesize(inputs, model, transition_s, progress)
     dt = 1.0 / mission.rate
     finite = _NonFinite(inputs)
-    finite.check("truth (attitude, velocity, rates)", s.att, s.vel_n, s.rate_b, s.speed)
+    finite.check("truth (attitude, velocity, rates)", s.att, s.vel_n, s.rate_b, s.vel_b)
     finite.check("positions", s.lat, s.lon, s.depth)
     finite.check("IMU increments", s.dtheta, s.dv)
-    vel_b = _body_velocity(inputs, model, mission, s.att, s.vel_n, s.speed)
     t = s.t + mission.start.time
     nav = Nav(t=t, lat=s.lat, lon=s.lon, depth=s.depth, att=s.att, vel_n=s.vel_n,
-              vel_b=vel_b, rate_b=s.rate_b, current_n=_current_rows(mission, len(t)))
+              vel_b=s.vel_b, rate_b=s.rate_b,
+              current_n=_current_rows(mission, field, s.t, s.depth))
     gyro_true, accel_true = s.dtheta / dt, s.dv / dt
     imu = ImuData(t=t[1:], gyro=gyro_true, accel=accel_true, gyro_true=gyro_true,
                   accel_true=accel_true, dtheta=s.dtheta, dv=s.dv, dtheta_true=s.dtheta,

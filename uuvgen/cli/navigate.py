@@ -40,14 +40,14 @@ def register(app: typer.Typer) -> None:
 
         Guide: docs/guide/navigate.md (the manual's "navigate" page; make docs builds it).
         """
-        from uuvgen.errors import ParameterError
+        from uuvgen.errors import UsageError
         from uuvgen.io.aiding import read_aiding
         from uuvgen.io.artefact import check_output_path, read_trajectory
         from uuvgen.io.navigation import write_navigation
         from uuvgen.navigate import navigate_trajectory
 
         if initial_error not in ("none", "drawn"):
-            raise ParameterError(f"--initial-error must be none or drawn (got {initial_error!r})")
+            raise UsageError(f"--initial-error must be none or drawn (got {initial_error!r})")
         check_output_path(output, force=force)
         traj = read_trajectory(run)
         use = None if aiding is None else [s.strip() for s in aiding.split(",") if s.strip()]

@@ -26,8 +26,19 @@ from uuvgen.nav import earth
 from uuvgen.nav.rotation import dcm_parts_from_quat, euler_from_quat, quat_from_rotvec, quat_mul
 from uuvgen.nav.strapdown import Strapdown
 from uuvgen.navigate import measurements as meas
-from uuvgen.navigate.errorstate import (ACCEL, ACCEL_GM, ATT, GYRO, GYRO_GM, POS, VEL,
-                                        ErrorModel, ProcessNoise, discretise, earth_rates)
+from uuvgen.navigate.errorstate import (
+    ACCEL,
+    ACCEL_GM,
+    ATT,
+    GYRO,
+    GYRO_GM,
+    POS,
+    VEL,
+    ErrorModel,
+    ProcessNoise,
+    discretise,
+    earth_rates,
+)
 
 KINDS = ("dvl", "depth", "fix", "horizontal_fix", "heading")
 MAX_PROPAGATION_S = 1.0
@@ -152,7 +163,7 @@ class ReferenceFilter:
         ba = self.bias_a + self.bias_a_gm
         rows = self.ins.advance(dtheta - bg * self.dt, dv - ba * self.dt)
         interval = n * self.dt
-        self._c_bn = c_bn = np.array(dcm_parts_from_quat(*self.ins.q))
+        self._c_bn = c_bn = np.array(dcm_parts_from_quat(*self.ins.q), dtype=float)
         f_n = c_bn @ ((dv.sum(axis=0) / interval) - ba)
         f = self.model.system(self.ins.lat, -self.ins.depth, self.ins.vel, c_bn, f_n)
         phi, qd = discretise(f, self.model.noise_density(c_bn), interval)
@@ -229,8 +240,8 @@ class ReferenceFilter:
             kv = min(max(int(round((a.t_valid[j] - self.t0) / self.dt)), 0), k)
             if kv < k:   # latency: the INS at the time of validity, with the corrections since
                 q_h, v_h = hist[3], hist[4]
-                c_k = np.array(dcm_parts_from_quat(*q_h[k]))
-                c_v = np.array(dcm_parts_from_quat(*q_h[kv]))
+                c_k: np.ndarray = np.array(dcm_parts_from_quat(*q_h[k]), dtype=float)
+                c_v: np.ndarray = np.array(dcm_parts_from_quat(*q_h[kv]), dtype=float)
                 c_bn = c_bn @ c_k.T @ c_v
                 v_n = v_h[kv] + (v_n - v_h[k])
             res = meas.dvl_bottom_track(self.dim, c_bn, v_n, w_nb, a.lever_b, a.mount, z, cov)

@@ -228,6 +228,7 @@ def filter_inputs(traj, aiding_groups: dict, use: list[str] | None, source: str,
         spec = {k: v for k, v in (spec or {}).items()}
         build = {"dvl": _dvl, "pressure": _pressure, "gnss": _gnss,
                  "magnetometer": _magnetometer}.get(kind)
+        a: Aiding | None
         if kind == "usbl":
             a = _usbl(name, spec, g, out, usbl_gate)
         elif build is not None:
