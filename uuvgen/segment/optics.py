@@ -35,10 +35,16 @@ angle in the vertical plane. For one plane, :class:`PlaneSegmenter` does:
      and a level in steps of ``level_step`` thresholds, so a turn that tightens is two
      segments, each with its own yaw rate for the plan.
    * A run is steady when it lasts ``min_segment_s`` and its feature changes by less than
-     one level step over ``transient_s``; every other run (short, or a ramp, or a piece
-     of a slow rise) is a transient, folded into the steady run after it: a command
-     switch starts a transient, and the transient belongs to the segment whose steady
-     state it approaches (into the run before it at the end of the window). Neighbours
+     one level step over ``transient_s`` (the change of the median from its first half
+     to its second: the overshoot a switch starts and the smoothing's ringing at the next
+     switch do not make a short steady turn a ramp); every other run (short, or a ramp,
+     or a piece of a slow rise) is a transient, folded into the steady run after it: a
+     command switch starts a transient, and the transient belongs to the segment whose
+     steady state it approaches (into the run before it at the end of the window). An
+     excursion is the exception: transient runs that together last ``min_segment_s``
+     and stay beyond both neighbouring steady levels (by a threshold and by
+     ``overshoot`` of the step between them) for half of that are a command held too
+     briefly to settle (a 13-s dive), and stay a segment of their own. Neighbours
      with one label are then merged when their medians are within one level step, or
      the first is a short overshoot the second settles from (``overshoot``), or the
      first ends within one step of the second's median (a transient's tail).
@@ -343,7 +349,8 @@ class PlaneSegmenter(ParamsMixin):
                                  strict=True)])
         min_len = max(int(round(self.min_segment_s / self.dt_)), 1)
         tol = self.level_step * self.threshold_
-        segs = _absorb_transients(segs, f, min_len, tol / (self.transient_s / self.dt_))
+        segs = _absorb_transients(segs, f, min_len, tol / (self.transient_s / self.dt_),
+                                  self.threshold_, self.overshoot)
         segs = _absorb_short(segs, min_len)
         hump = int(round(3.0 * self.transient_s / self.dt_))
         segs = _merge_close(segs, f, tol, self.overshoot, hump)
@@ -475,18 +482,40 @@ def _slope(y: np.ndarray) -> float:
     return float(np.dot(x, y - y.mean()) / np.dot(x, x))
 
 
+def _drift(y: np.ndarray) -> float:
+    """Robust slope of ``y`` per sample: the change of its median from the first half to
+    the second over the half-length. A transient at either end (the overshoot a switch
+    starts, the smoothing's ringing at the next switch) shorter than a quarter of ``y``
+    moves neither median, where it tilts a least-squares line."""
+    n = len(y)
+    if n < 4:
+        return _slope(y)
+    h = n // 2
+    return float(np.median(y[n - h:]) - np.median(y[:h])) / float(n - h)
+
+
 def _absorb_transients(segs: list[list], f: np.ndarray, min_len: int,
-                       max_slope: float) -> list[list]:
+                       max_slope: float, threshold: float = 0.0,
+                       overshoot: float = 0.0) -> list[list]:
     """Fold every transient run into the steady run after it (before it, at the end).
 
-    A run is steady when it lasts ``min_len`` samples and its least-squares slope is
+    A run is steady when it lasts ``min_len`` samples and its drift (``_drift``) is
     under ``max_slope`` (feature units per sample); anything else - a short run, a ramp,
     the pieces of a slow rise cut by the level steps - is the transient that a command
-    switch starts, and belongs to the segment whose steady state it approaches."""
-    steady = [seg[1] - seg[0] >= min_len and abs(_slope(f[seg[0]:seg[1]])) < max_slope
+    switch starts, and belongs to the segment whose steady state it approaches.
+
+    Except an excursion: consecutive transient runs that last ``min_len`` together and
+    that reach beyond both neighbouring steady levels (by more than the label
+    ``threshold`` and than ``overshoot`` times the step between them) are a command held
+    too briefly for its response to settle (a 13-s dive on an aggressive trial), not the
+    way from one level to the next: they stay a segment of their own (``_excursions``).
+    ``threshold`` = 0 (default) keeps no excursion."""
+    steady = [seg[1] - seg[0] >= min_len and abs(_drift(f[seg[0]:seg[1]])) < max_slope
               for seg in segs]
     if not any(steady):
         return segs
+    if threshold > 0:
+        segs, steady = _excursions(segs, steady, f, min_len, threshold, overshoot)
     out: list[list] = []
     pending: int | None = None
     for seg, ok in zip(segs, steady, strict=True):
@@ -498,6 +527,62 @@ def _absorb_transients(segs: list[list], f: np.ndarray, min_len: int,
     if pending is not None:
         out[-1][1] = segs[-1][1]
     return _merge_equal(out)
+
+
+def _excursions(segs: list[list], steady: list[bool], f: np.ndarray, min_len: int,
+                threshold: float, overshoot: float) -> tuple[list[list], list[bool]]:
+    """``segs`` and ``steady`` with every excursion (``_absorb_transients``) made one
+    steady run: from the transient group's start to the end of its longest stretch
+    beyond both neighbouring levels (which must last ``min_len / 2``); the transient
+    after it is left to fold into the next steady run."""
+    out: list[list] = []
+    flags: list[bool] = []
+    k, n = 0, len(segs)
+    while k < n:
+        if steady[k]:
+            out.append(segs[k])
+            flags.append(True)
+            k += 1
+            continue
+        j = k
+        while j < n and not steady[j]:
+            j += 1
+        a, e = segs[k][0], segs[j - 1][1]
+        span = None
+        if e - a >= min_len:
+            levels = [float(np.median(f[segs[i][0]:segs[i][1]])) for i in (k - 1, j)
+                      if 0 <= i < n]
+            lo, hi = min(levels), max(levels)
+            margin = max(threshold, overshoot * (hi - lo))
+            y = f[a:e]
+            span = max(_longest_run(y > hi + margin), _longest_run(y < lo - margin),
+                       key=lambda r: r[1] - r[0])
+            if span[1] - span[0] < max(min_len // 2, 1):
+                span = None
+        if span is None:
+            out.extend(segs[k:j])
+            flags.extend([False] * (j - k))
+        else:
+            b = a + span[1]
+            mid = (a + span[0] + b) // 2
+            label = next(seg[2] for seg in segs[k:j] if seg[0] <= mid < seg[1])
+            out.append([a, b, label, ("excursion", int(a))])
+            flags.append(True)
+            if b < e:
+                out.append([b, e, label, ("transient", int(b))])
+                flags.append(False)
+        k = j
+    return out, flags
+
+
+def _longest_run(mask: np.ndarray) -> tuple[int, int]:
+    """(start, end) of the longest run of True in ``mask``; (0, 0) when there is none."""
+    edges = np.flatnonzero(np.diff(np.r_[0, mask.astype(np.int8), 0]))
+    if len(edges) == 0:
+        return 0, 0
+    starts, ends = edges[::2], edges[1::2]
+    i = int(np.argmax(ends - starts))
+    return int(starts[i]), int(ends[i])
 
 
 def _absorb_short(segs: list[list], min_len: int) -> list[list]:
