@@ -74,3 +74,15 @@ def test_a_small_overshoot_into_the_next_level_is_no_excursion():
     assert len(starts) == 3, starts
     assert np.max(np.abs(starts[1:] - truth[1:])) < 3.0
     assert labels == ["level", "climb", "level"]
+
+
+def test_a_steady_turn_after_a_reversal_is_no_overshoot_of_the_milder_turn_after_it():
+    # starboard turn, reversal into a steady port turn for 78 s, a milder port turn: the
+    # port turn lies between the starboard level and the milder one, within a quarter of
+    # the reversal's step, yet it is flat, not a decaying overshoot: three segments
+    mission = [(120, 1.5, 3.8, 0), (78, 1.5, -3.24, 0), (34, 1.5, -2.08, 0),
+               (60, 1.5, 1.47, 0)]
+    truth, starts, labels = _segments_of(mission, "horizontal")
+    for t_switch in truth[1:]:
+        assert np.min(np.abs(starts - t_switch)) < 2.0, (starts, truth)
+    assert _label_at(starts, labels, truth[2] + 17) == "turn_port"

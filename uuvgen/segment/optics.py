@@ -447,9 +447,11 @@ def _merge_close(segs: list[list], f: np.ndarray, tol: float, overshoot: float =
     ends (its last tenth) within ``tol`` of the second's median (it is the tail of the
     transient into the second); or when the first, at most ``max_overshoot_len``
     samples long, ends past the second's level by less than ``overshoot`` times the step
-    it made from the segment before (an overshoot of a second-order response, which the
-    second settles from). Neighbours further apart stay separate (a turn that tightens is
-    two segments, so each keeps its own yaw rate)."""
+    it made from the segment before and closes half its distance to that level over its
+    length (an overshoot of a second-order response, which the second settles from; a
+    steady turn that a milder one follows does not converge). Neighbours further apart
+    stay separate (a turn that tightens is two segments, so each keeps its own yaw
+    rate)."""
     def med(seg):
         return float(np.median(f[seg[0]:seg[1]]))
 
@@ -463,8 +465,10 @@ def _merge_close(segs: list[list], f: np.ndarray, tol: float, overshoot: float =
             settles = False
             if len(out) > 1 and prev[1] - prev[0] <= max_overshoot_len:
                 m_before = med(out[-2])
+                head = float(np.mean(f[prev[0]:prev[0] + k]))
                 settles = (min(m_before, tail) < m_next < max(m_before, tail)
-                           and abs(tail - m_next) < overshoot * abs(tail - m_before))
+                           and abs(tail - m_next) < overshoot * abs(tail - m_before)
+                           and abs(tail - m_next) < 0.5 * abs(head - m_next))
             if abs(m_prev - m_next) < tol or settles or abs(tail - m_next) < tol:
                 prev[1] = seg[1]
                 prev[3] = seg[3]
