@@ -86,3 +86,32 @@ def test_a_steady_turn_after_a_reversal_is_no_overshoot_of_the_milder_turn_after
     for t_switch in truth[1:]:
         assert np.min(np.abs(starts - t_switch)) < 2.0, (starts, truth)
     assert _label_at(starts, labels, truth[2] + 17) == "turn_port"
+
+
+def test_a_rudder_pulse_shorter_than_a_segment_is_kept_when_it_stands_out():
+    # a 5-s hard port pulse between a starboard turn and a straight: shorter than the
+    # shortest segment (10 s), but beyond both neighbours for longer than half of it
+    mission = [(100, 1.2, 1.27, 0), (5.5, 1.2, -5.0, 0), (150, 1.2, 0.0, 0)]
+    truth, starts, labels = _segments_of(mission, "horizontal")
+    assert _label_at(starts, labels, truth[1] + 3.0) == "turn_port", (starts, labels)
+    assert np.min(np.abs(starts - truth[1])) < 2.0 and np.min(np.abs(starts - truth[2])) < 3.0
+
+
+def test_a_short_straight_at_the_window_start_is_kept():
+    # the window opens 6 s before a turn: the straight before it is a segment, not the
+    # turn's transient (its heading change would be spread over the turn)
+    mission = [(6.0, 1.8, 0.0, 0), (80, 1.8, -3.1, 0), (100, 1.8, 0.0, 0)]
+    truth, starts, labels = _segments_of(mission, "horizontal")
+    assert labels[0] == "straight" and abs(starts[1] - truth[1]) < 2.0, (starts, labels)
+
+
+def test_noise_makes_no_excursion():
+    # level flight with attitude noise ten times the floor of the label threshold: no
+    # segment appears where nothing was commanded
+    mission = [(400, 1.5, 0.0, 0.0)]
+    s = make_trial(mission, rate_hz=10.0, dynamics=LIVELY, seed=11, att_noise_deg=0.3)
+    nav = s.trajectory.nav
+    for feat, thr, labels in ((pitch_feature(0.1, nav.att), PITCH_T, VERTICAL_LABELS),
+                              (heading_rate(0.1, nav.att), YAW_T, HORIZONTAL_LABELS)):
+        m = PlaneSegmenter(threshold=thr, labels=labels).fit(nav.t, feat)
+        assert m.labels_ == [labels[0]], (m.labels_, m.breakpoints_)

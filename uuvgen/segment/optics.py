@@ -41,10 +41,12 @@ angle in the vertical plane. For one plane, :class:`PlaneSegmenter` does:
      or a piece of a slow rise) is a transient, folded into the steady run after it: a
      command switch starts a transient, and the transient belongs to the segment whose
      steady state it approaches (into the run before it at the end of the window). An
-     excursion is the exception: transient runs that together last ``min_segment_s``
-     and stay beyond both neighbouring steady levels (by a threshold and by
-     ``overshoot`` of the step between them) for half of that are a command held too
-     briefly to settle (a 13-s dive), and stay a segment of their own. Neighbours
+     excursion is the exception: transient runs that stay beyond both neighbouring
+     steady levels (by a threshold, four times the feature's noise and ``overshoot`` of
+     the step between them) for half of ``min_segment_s`` are a command held too
+     briefly to settle (a 13-s dive, a 5-s rudder pulse; at the window's start, a short
+     straight before a turn), and stay a segment of their own, kept from half the
+     shortest segment's length. Neighbours
      with one label are then merged when their medians are within one level step, or
      the first is a short overshoot the second settles from (``overshoot``), or the
      first ends within one step of the second's median (a transient's tail).
@@ -350,7 +352,7 @@ class PlaneSegmenter(ParamsMixin):
         min_len = max(int(round(self.min_segment_s / self.dt_)), 1)
         tol = self.level_step * self.threshold_
         segs = _absorb_transients(segs, f, min_len, tol / (self.transient_s / self.dt_),
-                                  self.threshold_, self.overshoot)
+                                  max(self.threshold_, 4.0 * self.noise_), self.overshoot)
         segs = _absorb_short(segs, min_len)
         hump = int(round(3.0 * self.transient_s / self.dt_))
         segs = _merge_close(segs, f, tol, self.overshoot, hump)
@@ -508,10 +510,11 @@ def _absorb_transients(segs: list[list], f: np.ndarray, min_len: int,
     the pieces of a slow rise cut by the level steps - is the transient that a command
     switch starts, and belongs to the segment whose steady state it approaches.
 
-    Except an excursion: consecutive transient runs that last ``min_len`` together and
-    that reach beyond both neighbouring steady levels (by more than the label
-    ``threshold`` and than ``overshoot`` times the step between them) are a command held
-    too briefly for its response to settle (a 13-s dive on an aggressive trial), not the
+    Except an excursion: consecutive transient runs that stay for ``min_len / 2``
+    beyond both neighbouring steady levels (by more than ``threshold``, the label
+    threshold or the feature's noise, and than ``overshoot`` times the step between them)
+    are a command held too briefly for its response to settle (a 13-s dive, a 5-s rudder
+    pulse on an aggressive trial; one neighbour at the window's ends), not the
     way from one level to the next: they stay a segment of their own (``_excursions``).
     ``threshold`` = 0 (default) keeps no excursion."""
     steady = [seg[1] - seg[0] >= min_len and abs(_drift(f[seg[0]:seg[1]])) < max_slope
@@ -553,7 +556,7 @@ def _excursions(segs: list[list], steady: list[bool], f: np.ndarray, min_len: in
             j += 1
         a, e = segs[k][0], segs[j - 1][1]
         span = None
-        if e - a >= min_len:
+        if e - a >= max(min_len // 2, 1):
             levels = [float(np.median(f[segs[i][0]:segs[i][1]])) for i in (k - 1, j)
                       if 0 <= i < n]
             lo, hi = min(levels), max(levels)
@@ -589,12 +592,18 @@ def _longest_run(mask: np.ndarray) -> tuple[int, int]:
     return int(starts[i]), int(ends[i])
 
 
+def _is_excursion(seg: list) -> bool:
+    state = seg[3]
+    return isinstance(state, tuple) and len(state) > 0 and state[0] == "excursion"
+
+
 def _absorb_short(segs: list[list], min_len: int) -> list[list]:
     """Absorb runs shorter than ``min_len`` into the next run (the previous at the end),
     shortest first, merging equal neighbours as they meet."""
     segs = [list(s) for s in segs]
     while len(segs) > 1:
-        lengths = [s[1] - s[0] for s in segs]
+        # an excursion (``_excursions``) is kept from half the length
+        lengths = [(s[1] - s[0]) * (2 if _is_excursion(s) else 1) for s in segs]
         i = int(np.argmin(lengths))
         if lengths[i] >= min_len:
             break
