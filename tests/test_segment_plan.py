@@ -138,6 +138,32 @@ def test_plan_from_logged_commands(tmp_path):
         infer_plan(seg.segments_, no_cmd, commands=True)
 
 
+def test_a_commands_plan_starts_its_segments_at_the_logged_switches():
+    # the log states when each command switched: the plan cuts there (the first sample
+    # at or after), not at the plane segments' estimates of it, so every segment holds
+    # one command exactly
+    path = DATA / "remus100_trialA_1hz.csv"
+    if not path.is_file():
+        pytest.skip(f"{path} not found")
+    trial, _ = read_remus_csv(path)
+    seg = TrialSegmenter(t_from=2000.0, t_to=3000.0).fit(trial)
+    mission = _validate_mission(infer_plan(seg.segments_, trial, commands=True))
+    table = np.genfromtxt(DATA / "remus100_trialA_commands.csv", delimiter=",", names=True)
+    starts = 2000.0 + np.r_[0.0, np.cumsum([s.duration for s in mission.segments])[:-1]]
+    ts = table["t_start_s"]
+    inside = (ts > 2000.0) & (ts < 3000.0)
+    for name in ("rudder_cmd_deg", "stern_cmd_deg"):
+        changed = np.r_[False, np.diff(table[name]) != 0] & inside
+        for t_sw in ts[changed]:
+            # the 1 Hz log holds the new value from the first whole second after it
+            assert np.min(np.abs(starts - np.ceil(t_sw))) < 1e-6, (name, t_sw)
+    for s, t0 in zip(mission.segments, starts, strict=True):
+        k = int(np.searchsorted(ts, t0 + 0.5 * s.duration, "right") - 1)
+        assert math.degrees(s.rudder) == pytest.approx(table["rudder_cmd_deg"][k], abs=1e-6)
+        # read_remus_csv flips the stern plane to uuvgen's sign (nose up)
+        assert math.degrees(s.stern) == pytest.approx(-table["stern_cmd_deg"][k], abs=1e-6)
+
+
 def test_segments_artefact_round_trip(tmp_path, table3_trial):
     from uuvgen.errors import ArtefactError
     from uuvgen.io.artefact import open_artefact, write_trajectory

@@ -24,9 +24,13 @@ each holds, over its duration:
 * with ``commands=True`` (a trial that logs its commands): ``rudder`` and ``stern``
   instead of the two targets, the median of the logged command over the segment
   (zero-order hold between command samples), and ``speed`` from a logged speed
-  command when there is one.
+  command when there is one. The segments then start at the logged command switches
+  (the first trial sample at or after each; a change of more than ``COMMAND_TOL``) and
+  at the speed segments' starts, not at the horizontal and vertical segments' starts:
+  those estimate the switches the log states, a few seconds late at best, and a turn
+  started 5 s late at 3 deg/s is 15 deg of heading the prediction never recovers.
 
-Mission segments start at every boundary of the three lists. The channels' estimates of
+Mission segments (without ``commands``) start at every boundary of the three lists. The channels' estimates of
 one command switch differ by a few seconds, leaving sliver segments that hold the new
 command of one channel and the old of another, as the segmentation says. ``merge_s``
 drops a boundary closer than that to the previous one; it is 0 by default, because
@@ -219,7 +223,7 @@ def infer_plan(segments: SegmentSet, trajectory: Trajectory, *, name: str | None
     if commands and (cmd is None or cmd.rudder is None or cmd.stern is None):
         raise InputError("the trial logs no rudder/stern commands (/commands); "
                          "plan yaw-rate and pitch targets instead (commands=False)")
-    cuts = _cuts(segments, t, merge_s)
+    cuts = _cuts(segments, t, merge_s, _command_switches(cmd, t) if cmd is not None else None)
     i_end = cuts[-1]
     keys = ("steady_yaw_rate" if yaw_targets == "steady" else "mean_yaw_rate",
             "steady_pitch" if pitch_targets == "steady" else "mean_pitch")
@@ -270,11 +274,19 @@ def check_targets(name: str, value: str) -> None:
         raise ParameterError(name, f"must be {' or '.join(TARGETS)} (got {value!r})")
 
 
-def _cuts(segments: SegmentSet, t: np.ndarray, merge_s: float) -> list[int]:
-    """Sample indices of the plan's segment starts, and its end."""
+def _cuts(segments: SegmentSet, t: np.ndarray, merge_s: float,
+          switches: np.ndarray | None = None) -> list[int]:
+    """Sample indices of the plan's segment starts, and its end: the starts of the speed,
+    horizontal and vertical segments; with logged command ``switches`` (trial sample
+    indices), those instead of the horizontal and vertical starts."""
     speed_segs, hz, vt = segments.speed, segments.horizontal, segments.vertical
-    i_end = speed_segs[-1].end_index
-    cuts = sorted({s.start_index for lst in (speed_segs, hz, vt) for s in lst} | {i_end})
+    i0, i_end = speed_segs[0].start_index, speed_segs[-1].end_index
+    starts = {s.start_index for s in speed_segs}
+    if switches is None:
+        starts |= {s.start_index for lst in (hz, vt) for s in lst}
+    else:
+        starts |= {int(i) for i in switches if i0 < i < i_end}
+    cuts = sorted(starts | {i_end})
     if merge_s > 0:
         # boundaries of different channels a few seconds apart mark one switch: keep the
         # earliest, so the plan has no sliver segments
@@ -284,6 +296,35 @@ def _cuts(segments: SegmentSet, t: np.ndarray, merge_s: float) -> list[int]:
                 kept.append(c)
         cuts = kept + [i_end]
     return cuts
+
+
+#: A logged command changing by more than this starts a plan segment (rad; as identify).
+COMMAND_TOL = math.radians(0.01)
+#: ... and a logged speed command by more than this (m/s).
+SPEED_COMMAND_TOL = 1e-3
+
+
+def _command_switches(cmd: Any, t: np.ndarray) -> np.ndarray:
+    """Trial sample indices where a logged command (rudder, stern, speed) takes a new
+    value: the first sample at or after its switch. A change is a departure of more than
+    the tolerance from the value held since the last switch (a per-sample log that
+    wanders by rounding does not cut a segment at every sample)."""
+    t_cmd = np.asarray(cmd.t, float)
+    out: set[int] = set()
+    for name, tol in (("rudder", COMMAND_TOL), ("stern", COMMAND_TOL),
+                      ("speed", SPEED_COMMAND_TOL)):
+        values = getattr(cmd, name, None)
+        if values is None:
+            continue
+        v = np.asarray(values, float)
+        held = np.nan
+        for k in np.flatnonzero(np.isfinite(v)):
+            if np.isnan(held):
+                held = v[k]
+            elif abs(v[k] - held) > tol:
+                held = v[k]
+                out.add(int(np.searchsorted(t, t_cmd[k] - 1e-9, side="left")))
+    return np.asarray(sorted(out), dtype=np.int64)
 
 
 def _through_water(setting: float, along: np.ndarray | None, a: int, b: int) -> float:
