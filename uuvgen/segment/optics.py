@@ -536,12 +536,18 @@ def _absorb_transients(segs: list[list], f: np.ndarray, min_len: int,
     return _merge_equal(out)
 
 
+#: An excursion holds at least this many samples beyond its neighbours: the shortest
+#: smoothing window (``smooth``), so one smoothed spike of a sparse log is none.
+MIN_EXCURSION_SAMPLES = 5
+
+
 def _excursions(segs: list[list], steady: list[bool], f: np.ndarray, min_len: int,
                 threshold: float, overshoot: float) -> tuple[list[list], list[bool]]:
     """``segs`` and ``steady`` with every excursion (``_absorb_transients``) made one
     steady run: from the transient group's start to the end of its longest stretch
-    beyond both neighbouring levels (which must last ``min_len / 2``); the transient
-    after it is left to fold into the next steady run."""
+    beyond both neighbouring levels (which must last ``min_len / 2`` and
+    ``MIN_EXCURSION_SAMPLES``); the transient after it is left to fold into the next
+    steady run."""
     out: list[list] = []
     flags: list[bool] = []
     k, n = 0, len(segs)
@@ -556,7 +562,7 @@ def _excursions(segs: list[list], steady: list[bool], f: np.ndarray, min_len: in
             j += 1
         a, e = segs[k][0], segs[j - 1][1]
         span = None
-        if e - a >= max(min_len // 2, 1):
+        if e - a >= max(min_len // 2, MIN_EXCURSION_SAMPLES):
             levels = [float(np.median(f[segs[i][0]:segs[i][1]])) for i in (k - 1, j)
                       if 0 <= i < n]
             lo, hi = min(levels), max(levels)
@@ -564,7 +570,7 @@ def _excursions(segs: list[list], steady: list[bool], f: np.ndarray, min_len: in
             y = f[a:e]
             span = max(_longest_run(y > hi + margin), _longest_run(y < lo - margin),
                        key=lambda r: r[1] - r[0])
-            if span[1] - span[0] < max(min_len // 2, 1):
+            if span[1] - span[0] < max(min_len // 2, MIN_EXCURSION_SAMPLES):
                 span = None
         if span is None:
             out.extend(segs[k:j])

@@ -25,7 +25,8 @@ each holds, over its duration:
   instead of the two targets, the median of the logged command over the segment
   (zero-order hold between command samples), and ``speed`` from a logged speed
   command when there is one. The segments then start at the logged command switches
-  (the first trial sample at or after each; a change of more than ``COMMAND_TOL``) and
+  (the first trial sample at or after each; a change of more than ``COMMAND_TOL``, its
+  settling over ``SETTLE_S`` included) and
   at the speed segments' starts, not at the horizontal and vertical segments' starts:
   those estimate the switches the log states, a few seconds late at best, and a turn
   started 5 s late at 3 deg/s is 15 deg of heading the prediction never recovers.
@@ -302,13 +303,17 @@ def _cuts(segments: SegmentSet, t: np.ndarray, merge_s: float,
 COMMAND_TOL = math.radians(0.01)
 #: ... and a logged speed command by more than this (m/s).
 SPEED_COMMAND_TOL = 1e-3
+#: Changes of one command within this time of its switch are that switch settling (a fin
+#: deflection logged through its actuator's lag), s.
+SETTLE_S = 1.0
 
 
 def _command_switches(cmd: Any, t: np.ndarray) -> np.ndarray:
     """Trial sample indices where a logged command (rudder, stern, speed) takes a new
     value: the first sample at or after its switch. A change is a departure of more than
     the tolerance from the value held since the last switch (a per-sample log that
-    wanders by rounding does not cut a segment at every sample)."""
+    wanders by rounding does not cut a segment at every sample); changes within
+    ``SETTLE_S`` of a switch belong to it."""
     t_cmd = np.asarray(cmd.t, float)
     out: set[int] = set()
     for name, tol in (("rudder", COMMAND_TOL), ("stern", COMMAND_TOL),
@@ -317,13 +322,15 @@ def _command_switches(cmd: Any, t: np.ndarray) -> np.ndarray:
         if values is None:
             continue
         v = np.asarray(values, float)
-        held = np.nan
+        held, last = np.nan, -np.inf
         for k in np.flatnonzero(np.isfinite(v)):
             if np.isnan(held):
                 held = v[k]
             elif abs(v[k] - held) > tol:
                 held = v[k]
-                out.add(int(np.searchsorted(t, t_cmd[k] - 1e-9, side="left")))
+                if t_cmd[k] - last > SETTLE_S:
+                    last = t_cmd[k]
+                    out.add(int(np.searchsorted(t, t_cmd[k] - 1e-9, side="left")))
     return np.asarray(sorted(out), dtype=np.int64)
 
 
