@@ -43,11 +43,11 @@ angle in the vertical plane. For one plane, :class:`PlaneSegmenter` does:
      steady state it approaches (into the run before it at the end of the window). An
      excursion is the exception: transient runs that stay beyond both neighbouring
      steady levels (by a threshold, four times the feature's noise and ``overshoot`` of
-     the step between them) for half of ``min_segment_s`` are a command held too
-     briefly to settle (a 13-s dive, a 5-s rudder pulse; at the window's start, a short
-     straight before a turn), and stay a segment of their own, kept from half the
-     shortest segment's length. Neighbours
-     with one label are then merged when their medians are within one level step, or
+     the step between them) for half of ``min_segment_s`` and ten samples are a
+     command held too briefly to settle (a 13-s dive, a 5-s rudder pulse at 10 Hz; at
+     the window's start, a short straight before a turn), and stay a segment of their
+     own, kept from half the shortest segment's length. Neighbours with one label are
+     then merged when their medians are within one level step, or
      the first is a short overshoot the second settles from (``overshoot``), or the
      first ends within one step of the second's median (a transient's tail).
    * Each boundary is then moved to the onset of its transient: with ``fA`` and ``fB``
@@ -536,9 +536,11 @@ def _absorb_transients(segs: list[list], f: np.ndarray, min_len: int,
     return _merge_equal(out)
 
 
-#: An excursion holds at least this many samples beyond its neighbours: the shortest
-#: smoothing window (``smooth``), so one smoothed spike of a sparse log is none.
-MIN_EXCURSION_SAMPLES = 5
+#: An excursion holds at least this many samples beyond its neighbours: twice the
+#: shortest smoothing window (``smooth``), so one smoothed spike of a sparse log, or the
+#: 5-s pitch blip a propeller switch gives REMUS in a 1 Hz log, is none (as a segment of
+#: its own that blip cost trial G's plain 1 Hz plan 13 points of depth hits).
+MIN_EXCURSION_SAMPLES = 10
 
 
 def _excursions(segs: list[list], steady: list[bool], f: np.ndarray, min_len: int,
