@@ -28,6 +28,7 @@ from uuvgen.nav import earth
 if TYPE_CHECKING:
     from uuvgen.config.imu import ImuSpec
     from uuvgen.config.sensors import SensorSuite
+    from uuvgen.guidance import Flight
 
 MODELS = ("laav", "psins")
 
@@ -48,6 +49,7 @@ class Inputs:
     sensors: SensorSuite | None = None      # the aiding-sensor suite (uuvgen.sensors); None: none
     sensors_path: str | None = None
     sensors_text: str | None = None
+    flight: Flight | None = None            # a route mission flown (uuvgen.guidance); None: segments
 
 
 def _resolve(base: Path, ref: str) -> Path:
@@ -102,8 +104,13 @@ def load_inputs(mission_path: str | Path, vehicle: str | Path | None = None,
             spec, itext = load(ImuSpec, ref)
             ipath = str(ref)
     suite, spath, stext = _load_sensors(mpath, mission, sensors)
+    flight = None
+    if mission.guided:  # a route: flown here, so the run's duration is known from now on
+        from uuvgen.guidance import fly_mission
+
+        mission, flight = fly_mission(mission, veh, _gravity(mission), shown_path(mpath), str(mpath))
     return Inputs(mission, veh, spec, str(mpath), str(vpath), ipath, mtext, vtext, itext,
-                  suite, spath, stext)
+                  suite, spath, stext, flight)
 
 
 def _load_sensors(mpath: Path, mission: Mission, sensors):
@@ -163,9 +170,14 @@ def build_motion(inputs: Inputs, model: str = "laav", transition_s: float | None
     """The motion model of a run: LAAV channels or the PSINS-style baseline."""
     from uuvgen.model.laav import LaavMotion, command_table
 
-    g = earth.G_PAPER if inputs.mission.gravity == "constant" else float(
-        earth.gravity_down(np.array(inputs.mission.start.lat), np.array(-inputs.mission.start.depth),
-                           "wgs84", earth.G_PAPER))
+    if inputs.flight is not None:  # a route mission: the commands its autopilot flew
+        if model != "laav":
+            raise ParameterError("model", f"{model!r} renders segment missions only; a route "
+                                 "(waypoints/patterns) is flown by the LAAV model")
+        return inputs.flight.motion, inputs.flight.table
+    if inputs.mission.guided:
+        raise ParameterError("inputs", "a route mission must be flown first (load_inputs does)")
+    g = _gravity(inputs.mission)
     table = command_table(inputs.mission, inputs.vehicle, g, source=inputs.mission_path)
     if model == "laav":
         return LaavMotion(table, inputs.vehicle, inputs.mission.start), table
@@ -177,6 +189,13 @@ def build_motion(inputs: Inputs, model: str = "laav", transition_s: float | None
             raise ParameterError("transition_s", f"must be > 0 s (got {ts:g})")
         return PsinsMotion(table, inputs.mission.start, ts), table
     raise ParameterError("model", f"unknown model {model!r}; expected one of {', '.join(MODELS)}")
+
+
+def _gravity(mission) -> float:
+    """The gravity (m/s^2) the steady roll targets use: the constant, or WGS84 at the start."""
+    return earth.G_PAPER if mission.gravity == "constant" else float(
+        earth.gravity_down(np.array(mission.start.lat), np.array(-mission.start.depth),
+                           "wgs84", earth.G_PAPER))
 
 
 BYTES_PER_SAMPLE = 400  # peak memory per IMU sample, measured (1.3 GB for 3.6 M samples)
@@ -296,6 +315,10 @@ def _attrs(inputs: Inputs, model: str, motion, nodes: int) -> dict:
     }
     if model == "psins":
         attrs["psins_transition_s"] = motion.transition_s
+    if inputs.flight is not None:
+        from uuvgen.guidance.record import plan_attrs
+
+        attrs.update(plan_attrs(inputs.flight))
     if inputs.sensors is not None:
         attrs["sensors_file"] = inputs.sensors_path
         attrs["sensors_yaml"] = inputs.sensors_text
@@ -418,6 +441,10 @@ def generate_to_file(inputs: Inputs, path, model: str = "laav",
         finite.check_imu((s.dtheta, s.dv), (dtheta, dv))
         out.write_imu(t[1:], dt, dtheta, dv, s.dtheta, s.dv)
         out.write_commands(_commands(table, mission.start.time))
+        if inputs.flight is not None:
+            from uuvgen.io.guidance import write_guidance
+
+            write_guidance(out.f, inputs.flight, mission.start.time)
         records = {}
         if aiding is not None:
             from uuvgen.io.aiding import write_aiding

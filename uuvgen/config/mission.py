@@ -1,12 +1,13 @@
-"""The mission file: start state and a list of segments of piecewise-constant commands."""
+"""The mission file: start state and a list of segments of piecewise-constant commands, or a
+route (``waypoints`` and ``patterns``) flown by the guidance and autopilot (``uuvgen.guidance``)."""
 
 from __future__ import annotations
 
 import datetime
 import math
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, PrivateAttr, field_validator, model_validator
 
 from uuvgen.config.base import Model, Name, Text
 from uuvgen.config.sensors import Acoustics, Seabed
@@ -142,6 +143,196 @@ class Current(Model):
 MAX_CURRENT_MPS = 20.0     # an ocean current (the fastest tidal races run at ~8 m/s)
 
 
+# --- a route: waypoints and survey patterns (uuvgen.guidance; manual: guide/guidance.md) ---
+
+MAX_ROUTE_M = 1e7          # a waypoint's north/east offset, a pattern's lengths (10 000 km)
+
+
+def _one_position(m, prefix: str = "") -> None:
+    geo = m.lat is not None or m.lon is not None
+    local = m.north is not None or m.east is not None
+    if geo and local:
+        raise ValueError(f"give {prefix}lat and lon, or {prefix}north and east, not both")
+    if geo and (m.lat is None or m.lon is None):
+        raise ValueError(f"give both {prefix}lat and {prefix}lon")
+    if local and (m.north is None or m.east is None):
+        raise ValueError(f"give both {prefix}north and {prefix}east")
+    if geo and m.lat is not None and abs(m.lat) > math.radians(89.0):
+        raise ValueError(f"{prefix}lat must be within +-89 deg")
+    for f in ("north", "east"):
+        v = getattr(m, f)
+        if v is not None:
+            _within(prefix + f, v, MAX_ROUTE_M, "m", 1.0)
+
+
+def _leg_values(m) -> None:
+    if m.depth is not None and m.altitude is not None:
+        raise ValueError("give depth or altitude, not both")
+    if m.speed is not None and not 0 < m.speed <= MAX_SPEED_MPS:
+        raise ValueError(f"speed must be > 0 m/s and <= {MAX_SPEED_MPS:g} m/s (got {m.speed:g} m/s)")
+    if m.depth is not None and not -1000.0 <= m.depth <= 12000.0:
+        raise ValueError(f"depth must be within [-1000, 12000] m (got {m.depth:g} m)")
+    if m.altitude is not None and not 0 < m.altitude <= 12000.0:
+        raise ValueError(f"altitude must be within (0, 12000] m (got {m.altitude:g} m)")
+    r = m.acceptance_radius
+    if r is not None and not 0 < r <= MAX_ROUTE_M:
+        raise ValueError(f"acceptance_radius must be > 0 m (got {r:g} m)")
+
+
+class Waypoint(Model):
+    """A waypoint: where (``lat``/``lon``, or ``north``/``east`` metres from the start) and how
+    the leg to it is flown (``speed``, ``depth`` or ``altitude`` above the seabed; each held from
+    the previous waypoint when absent), when it counts as reached (``acceptance_radius``), and
+    an optional ``loiter`` (circling at the waypoint for that long)."""
+
+    lat: Angle | None = None
+    lon: Angle | None = None
+    north: Length | None = None
+    east: Length | None = None
+    speed: Speed | None = None
+    depth: Length | None = None
+    altitude: Length | None = None
+    acceptance_radius: Length | None = None
+    loiter: Duration | None = None
+    glide: bool = Field(False, description="depth changes linearly along the leg (a glide), "
+                                           "not at the leg's start")
+    note: Text | None = None
+
+    @model_validator(mode="after")
+    def _check(self):
+        _one_position(self)
+        if self.lat is None and self.north is None:
+            raise ValueError("give lat and lon, or north and east")
+        _leg_values(self)
+        if self.loiter is not None and not 0 <= self.loiter <= MAX_DURATION_S:
+            raise ValueError(f"loiter must be >= 0 s (got {self.loiter:g} s)")
+        return self
+
+
+class _Pattern(Model):
+    """Common keys of a pattern: where it starts (``lat``/``lon`` or ``north``/``east``, default
+    the vehicle's start), its axis ``heading``, and how its legs are flown."""
+
+    lat: Angle | None = None
+    lon: Angle | None = None
+    north: Length | None = None
+    east: Length | None = None
+    heading: Angle = 0.0
+    speed: Speed | None = None
+    depth: Length | None = None
+    altitude: Length | None = None
+    acceptance_radius: Length | None = None
+
+    @model_validator(mode="after")
+    def _common(self):
+        _one_position(self)
+        _leg_values(self)
+        _within("heading", self.heading, math.radians(720.0), "deg", math.radians(1.0))
+        for f, v in self:
+            if f in ("line_length", "spacing", "length", "width") and v is not None:
+                if not 0 < v <= MAX_ROUTE_M:
+                    raise ValueError(f"{f} must be > 0 m and <= {MAX_ROUTE_M:g} m (got {v:g} m)")
+        return self
+
+
+Turn = Literal["starboard", "port"]
+
+
+class Lawnmower(_Pattern):
+    """``lines`` parallel lines of ``line_length`` along ``heading``, ``spacing`` apart, the
+    first from the pattern's origin, stepping over to ``turn`` side (starboard = right of the
+    first line's direction)."""
+
+    type: Literal["lawnmower"]
+    line_length: Length
+    spacing: Length
+    lines: int = Field(ge=1, le=10000)
+    turn: Turn = "starboard"
+
+
+class Racetrack(_Pattern):
+    """Two parallel legs of ``length`` along ``heading``, ``width`` apart, joined at the ends,
+    flown ``laps`` times (turning to ``turn`` side)."""
+
+    type: Literal["racetrack"]
+    length: Length
+    width: Length
+    laps: int = Field(1, ge=1, le=10000)
+    turn: Turn = "starboard"
+
+
+class ExpandingSquare(_Pattern):
+    """A search from its origin: legs along ``heading`` and then turning 90 deg to ``turn`` side
+    each time, their lengths 1, 1, 2, 2, 3, 3, ... times ``spacing``, ``legs`` of them."""
+
+    type: Literal["expanding_square"]
+    spacing: Length
+    legs: int = Field(ge=1, le=10000)
+    turn: Turn = "starboard"
+
+
+class DiveProfile(_Pattern):
+    """A yo-yo along ``heading`` for ``length``: gliding between ``shallow`` and ``deep`` depth at
+    the flight-path angle ``glide_angle``, starting with a descent."""
+
+    type: Literal["dive_profile"]
+    length: Length
+    shallow: Length
+    deep: Length
+    glide_angle: Angle
+
+    @model_validator(mode="after")
+    def _depths(self):
+        if not 0 <= self.shallow < self.deep <= 12000.0:
+            raise ValueError("shallow and deep must satisfy 0 m <= shallow < deep <= 12000 m")
+        if not 0 < self.glide_angle < math.radians(60.0):
+            raise ValueError("glide_angle must be within (0, 60) deg")
+        if self.depth is not None or self.altitude is not None:
+            raise ValueError("a dive profile takes shallow and deep, not depth or altitude")
+        return self
+
+
+Pattern = Annotated[Lawnmower | Racetrack | ExpandingSquare | DiveProfile,
+                    Field(discriminator="type")]
+
+
+class GuidanceSettings(Model):
+    """The guidance law and autopilot (manual: guide/guidance.md); every key has a default."""
+
+    autopilot_rate: Frequency = Field(10.0, description="command update rate")
+    lookahead: Length = Field(20.0, description="LOS lookahead distance Delta")
+    integral_gain: float = Field(0.5, ge=0.0, le=10.0,
+                                 description="ILOS integral gain kappa (dimensionless)")
+    acceptance_radius: Length = Field(10.0, description="default circle of acceptance")
+    max_yaw_rate: AngularRate = Field(math.radians(6.0), description="yaw-rate command limit "
+                                      "(lowered by the vehicle's rudder limit)")
+    max_pitch: Angle = Field(math.radians(15.0), description="pitch command limit "
+                             "(lowered by the vehicle's stern-plane limit)")
+    top_speed: Speed = Field(3.0, description="the vehicle's top speed through the water")
+    current_feedforward: bool = Field(True, description="crab into the current the vehicle "
+                                      "measures (ground minus water velocity)")
+    max_duration: Duration | None = Field(None, description="give up past this flight time "
+                                          "(default: 3 x the plan's estimate + 10 min)")
+
+    @model_validator(mode="after")
+    def _check(self):
+        if not 0 < self.autopilot_rate <= 1000.0:
+            raise ValueError("autopilot_rate must be within (0, 1000] Hz")
+        if not 0 < self.lookahead <= 1e5:
+            raise ValueError("lookahead must be within (0, 1e5] m")
+        if not 0 < self.acceptance_radius <= 1e5:
+            raise ValueError("acceptance_radius must be within (0, 1e5] m")
+        if not 0 < self.max_yaw_rate <= MAX_RATE_RAD_S:
+            raise ValueError("max_yaw_rate must be > 0 deg/s")
+        if not 0 < self.max_pitch < math.radians(80.0):
+            raise ValueError("max_pitch must be within (0, 80) deg")
+        if not 0 < self.top_speed <= MAX_SPEED_MPS:
+            raise ValueError("top_speed must be > 0 m/s")
+        if self.max_duration is not None and not 0 < self.max_duration <= MAX_DURATION_S:
+            raise ValueError("max_duration must be > 0 s")
+        return self
+
+
 class Mission(Model):
     schema_version: Literal[1]
     name: Name
@@ -156,7 +347,13 @@ class Mission(Model):
     seabed: Seabed | None = Field(None, description="the seabed the DVL locks on")
     acoustics: Acoustics | None = Field(None, description="USBL transceiver position or ship track")
     date: datetime.date | None = Field(None, description="date of the run (magnetic model)")
-    segments: list[Segment] = Field(min_length=1)
+    segments: list[Segment] = Field(default_factory=list,
+                                    description="timed command segments (the paper's Table 3 form)")
+    waypoints: list[Waypoint] | None = Field(
+        None, description="a route flown by the guidance and autopilot (before any patterns)")
+    patterns: list[Pattern] | None = Field(None, description="survey patterns expanding to waypoints")
+    guidance: GuidanceSettings | None = Field(None, description="guidance and autopilot settings")
+    _flown_s: float | None = PrivateAttr(None)
 
     @model_validator(mode="after")
     def _rate(self):
@@ -164,6 +361,36 @@ class Mission(Model):
             raise ValueError(f"rate must be > 0 Hz (got {self.rate:g} Hz)")
         return self
 
+    @model_validator(mode="after")
+    def _plan_form(self):
+        routed = bool(self.waypoints) or bool(self.patterns)
+        if self.segments and routed:
+            raise ValueError("give segments, or waypoints/patterns, not both")
+        if not self.segments and not routed:
+            raise ValueError("segments: give at least one segment (or waypoints/patterns)")
+        if self.guidance is not None and not routed:
+            raise ValueError("guidance: applies to waypoints/patterns, not segments")
+        return self
+
+    @property
+    def guided(self) -> bool:
+        """True for a route of waypoints/patterns (flown by ``uuvgen.guidance``)."""
+        return not self.segments
+
     @property
     def duration(self) -> float:
-        return float(sum(s.duration for s in self.segments))
+        """The run's length, s: the sum of the segments, or for a route the time the flight
+        took (``uuvgen.guidance.fly_mission`` sets it; before, an estimate from the plan)."""
+        if self.segments:
+            return float(sum(s.duration for s in self.segments))
+        if self._flown_s is not None:
+            return self._flown_s
+        from uuvgen.guidance.plan import planned_duration
+
+        return planned_duration(self)
+
+    def flown(self, duration_s: float) -> Mission:
+        """A copy of this route mission whose ``duration`` is the flight's."""
+        out = self.model_copy()
+        out._flown_s = float(duration_s)
+        return out

@@ -29,6 +29,11 @@ _TRAJECTORY_GROUPS: dict[str, tuple[tuple[str, ...], tuple[str, ...], _Cols]] = 
             {k: (len(cols) if cols else None) for k, (_, cols, _) in IMU_DATASETS.items()}),
     "commands": (("t",), tuple(k for k in COMMAND_DATASETS if k != "t"),
                  {k: None for k in COMMAND_DATASETS}),
+    # a route mission's guidance record (uuvgen.io.guidance), optional
+    "guidance": (("t",), ("waypoint", "cross_track", "along_track", "heading_target",
+                          "depth_target"), {k: None for k in ("t", "waypoint", "cross_track",
+                                                              "along_track", "heading_target",
+                                                              "depth_target")}),
 }
 # root attributes that readers take as numbers, per kind: name -> "int" | "real" | "positive"
 _NUMERIC_ATTRS: dict[str, dict[str, str]] = {

@@ -1,0 +1,398 @@
+"""The closed loop: the route flown by the guidance and autopilot over the LAAV channels.
+
+Every autopilot tick (period h = n / rate, n = round(rate / autopilot_rate) >= 1 IMU
+intervals, so every command change falls on a truth sample) the autopilot reads the
+vehicle's state, decides the speed setting, yaw-rate target and pitch target
+(``law``), and holds them until the next tick. Over the tick every channel is the exact
+closed form of ``model.channel`` (``channels.Step``), its state carried across; heading is
+its exact integral; position integrates V^n = C_b^n [u, v, w] + current by Simpson's rule on
+the closed-form states at the tick's ends and middle (error < 1e-12 m per tick for the
+paper's vehicle), with the synthesis's radii. Nothing integrates an ODE numerically: the
+commands become a ``CommandTable`` of piecewise-constant targets that the exact synthesis
+renders (``motion.GuidedMotion``), and the truth it computes is the trajectory whose
+positions the loop saw, to the Simpson error.
+
+Waypoint switching: a waypoint is reached inside its circle of acceptance; where the next
+leg turns by Delta chi and the turn of radius R = U / r_max passes the corner at
+R (sec(Delta chi / 2) - 1) within the acceptance radius, the vehicle turns ahead at the
+wheel-over point, R tan(Delta chi / 2) + U t_lag before the waypoint (t_lag: the yaw
+channel's lag); a waypoint passed abeam without entering the circle is recorded as missed
+(its closest approach is in the record). After the last waypoint (and its loiter) the run
+ends.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from uuvgen.config.vehicle import Vehicle
+from uuvgen.errors import ConfigError
+from uuvgen.guidance import law
+from uuvgen.guidance.channels import Step, TickChannel
+from uuvgen.guidance.geo import LocalMap
+from uuvgen.guidance.motion import GuidedMotion
+from uuvgen.guidance.plan import Waypoint
+from uuvgen.model.channel import Dynamics
+from uuvgen.model.laav import CommandTable
+from uuvgen.nav import earth
+
+YAW_LAG_S = 1.5   # s, the yaw-rate channel's lag in reaching a commanded rate (Table 2: 2 zeta / omega_n = 0.7 s, doubled)
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The guidance settings in SI (``config.mission.GuidanceSettings``)."""
+
+    autopilot_rate: float = 10.0
+    lookahead: float = 20.0
+    integral_gain: float = 0.5
+    max_yaw_rate: float = math.radians(6.0)
+    max_pitch: float = math.radians(15.0)
+    top_speed: float = 3.0
+    current_feedforward: bool = True
+    max_duration: float | None = None
+
+    @classmethod
+    def of(cls, spec) -> Settings:
+        if spec is None:
+            return cls()
+        return cls(spec.autopilot_rate, spec.lookahead, spec.integral_gain, spec.max_yaw_rate,
+                   spec.max_pitch, spec.top_speed, spec.current_feedforward, spec.max_duration)
+
+
+@dataclass(frozen=True)
+class Record:
+    """The guidance's view at every tick: time (s from the start), target waypoint index,
+    cross-track and along-track error (m) on the active leg, heading and depth targets."""
+
+    t: np.ndarray
+    waypoint: np.ndarray
+    cross_track: np.ndarray
+    along_track: np.ndarray
+    heading_target: np.ndarray
+    depth_target: np.ndarray
+    closest: np.ndarray       # closest approach to each waypoint (m), seen at the ticks
+    reached: np.ndarray       # bool per waypoint: inside its circle of acceptance
+
+
+@dataclass(frozen=True)
+class Flight:
+    table: CommandTable
+    motion: GuidedMotion
+    record: Record
+    route: list[Waypoint]
+    period: float
+
+    @property
+    def duration(self) -> float:
+        return self.table.end
+
+
+def yaw_rate_limit(vehicle: Vehicle, settings: Settings, speed: float) -> float:
+    """The largest yaw-rate command at speed setting ``speed``: the guidance's, lowered by the
+    rudder limit (K_dwz(u) times it)."""
+    lim = settings.max_yaw_rate
+    if vehicle.yaw.rudder_limit is not None:
+        lim = min(lim, abs(vehicle.yaw.gain_at(speed)) * vehicle.yaw.rudder_limit)
+    return lim
+
+
+def pitch_limit(vehicle: Vehicle, settings: Settings, speed: float) -> float:
+    lim = settings.max_pitch
+    if vehicle.pitch.stern_limit is not None:
+        lim = min(lim, abs(vehicle.pitch.gain_at(speed)) * vehicle.pitch.stern_limit)
+    return lim
+
+
+def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate_hz: float,
+        gravity_mps2: float, current=None, seabed=None, source: str = "mission") -> Flight:
+    """Fly ``route`` from ``start`` (``config.mission.Start``): the commands, the motion and
+    the guidance record. ``current(t, depth) -> (north, east)`` m/s or None; ``seabed`` a
+    ``sensors.seabed.SeabedModel`` (altitude legs) or None."""
+    n_per = max(1, int(round(rate_hz / settings.autopilot_rate)))
+    h = n_per / rate_hz
+    lmap = LocalMap(start.lat, start.lon)
+    sn, se = lmap.scales
+    surge_d = Dynamics(vehicle.surge.zeta, vehicle.surge.omega_n)
+    yaw_d = Dynamics(vehicle.yaw.zeta, vehicle.yaw.omega_n)
+    pitch_d = Dynamics(vehicle.pitch.zeta, vehicle.pitch.omega_n)
+    turn_d = Dynamics(vehicle.roll.zeta, vehicle.roll.omega_n)
+    rec_d = Dynamics(vehicle.roll.recovery_xi, vehicle.roll.recovery_wn)
+    s_u, s_r, s_th = Step.of(surge_d, h), Step.of(yaw_d, h), Step.of(pitch_d, h)
+    s_turn, s_rec = Step.of(turn_d, h), Step.of(rec_d, h)
+    k_v, k_w, trim = vehicle.yaw.sway, vehicle.pitch.heave, vehicle.roll.trim
+    zeta5, wn5 = vehicle.pitch.zeta, vehicle.pitch.omega_n
+    g = gravity_mps2
+    steady_current = None
+    if current is None:
+        steady_current = (0.0, 0.0)
+    elif isinstance(current, tuple):
+        steady_current = current
+    t_max = settings.max_duration
+    if t_max is None:
+        t_est, pn, pe = 0.0, 0.0, 0.0
+        for w in route:
+            t_est += math.hypot(w.north - pn, w.east - pe) / w.speed + w.loiter
+            pn, pe = w.north, w.east
+        t_max = 3.0 * t_est + 600.0 + abs(start.depth - (route[-1].depth or 0.0)) * 20.0
+
+    # state
+    u, du = start.speed, 0.0
+    r, dr = 0.0, 0.0
+    phi, dphi = start.roll, 0.0
+    th, dth = start.pitch, 0.0
+    psi_int = 0.0
+    psi0 = start.heading
+    lat, lon, depth = start.lat, start.lon, start.depth
+    # outputs per tick (segment starts)
+    cols: dict[str, list] = {k: [] for k in ("t", "speed", "yaw_rate", "pitch", "roll", "trim",
+                                             "turning", "u", "du", "r", "dr", "phi", "dphi",
+                                             "th", "dth", "psi")}
+    rec: dict[str, list] = {k: [] for k in ("t", "wp", "xte", "ate", "psi_d", "z_d")}
+    closest = np.full(len(route), np.inf)
+    reached = np.zeros(len(route), bool)
+    i_wp = 0
+    p_n, p_e, p_z = 0.0, 0.0, start.depth     # the leg's start point and depth
+    y_int = 0.0
+    z_r, dz_r = start.depth, 0.0
+    loiter_left = -1.0
+    last = None
+    k = 0
+    t = 0.0
+    done = False
+    while not done:
+        t = k * h
+        if t > t_max:
+            w = route[i_wp]
+            raise ConfigError(f"{source}: {w.source}: not reached after {t_max:g} s of flight "
+                              f"(closest {closest[i_wp]:.1f} m; acceptance radius "
+                              f"{w.acceptance_radius:g} m); expected a waypoint the vehicle can reach")
+        # --- what the autopilot sees
+        n = (lat - lmap.lat0) * sn
+        e = (lon - lmap.lon0) * se
+        psi = psi0 + psi_int
+        cth, sth, cps, sps = math.cos(th), math.sin(th), math.cos(psi), math.sin(psi)
+        if steady_current is not None:
+            cn, ce = steady_current
+        else:
+            cn, ce = current(t, depth)
+        vd = -u * sth + (k_w * u * th * cth * math.cos(phi) if k_w else 0.0)
+        # --- leg geometry and waypoint switching
+        wp = route[i_wp]
+        dn, de = wp.north - p_n, wp.east - p_e
+        leg = math.hypot(dn, de)
+        if leg > 1e-9:
+            alpha = math.atan2(de, dn)
+        else:
+            alpha = psi
+        ca, sa = math.cos(alpha), math.sin(alpha)
+        s_along = (n - p_n) * ca + (e - p_e) * sa
+        y_e = -(n - p_n) * sa + (e - p_e) * ca
+        dist = math.hypot(wp.north - n, wp.east - e)
+        if dist < closest[i_wp]:
+            closest[i_wp] = dist
+        if i_wp > 0:   # the turn past a waypoint comes closest after the switch
+            prev = route[i_wp - 1]
+            d_prev = math.hypot(prev.north - n, prev.east - e)
+            if d_prev < closest[i_wp - 1]:
+                closest[i_wp - 1] = d_prev
+                if d_prev <= prev.acceptance_radius:
+                    reached[i_wp - 1] = True
+        switch = False
+        if loiter_left > 0.0:
+            loiter_left -= h
+            if loiter_left <= 0.0:
+                switch = True
+        elif dist <= wp.acceptance_radius:
+            reached[i_wp] = True
+            if wp.loiter > 0.0:
+                loiter_left = wp.loiter
+            else:
+                switch = True
+        elif s_along >= leg:
+            switch = True
+        elif i_wp + 1 < len(route):
+            nxt = route[i_wp + 1]
+            dn2, de2 = nxt.north - wp.north, nxt.east - wp.east
+            if math.hypot(dn2, de2) > 1e-9 and leg > 1e-9:
+                turn = abs(law.wrap(math.atan2(de2, dn2) - alpha))
+                if turn < math.radians(150.0):
+                    radius = wp.speed / yaw_rate_limit(vehicle, settings, nxt.speed)
+                    miss = radius * (1.0 / math.cos(0.5 * turn) - 1.0)
+                    if miss <= 0.8 * wp.acceptance_radius:
+                        ahead = radius * math.tan(0.5 * turn) + wp.speed * YAW_LAG_S
+                        if leg - s_along <= ahead:
+                            switch = True
+        if switch:
+            p_n, p_e = wp.north, wp.east
+            p_z = wp.depth if wp.depth is not None else depth
+            y_int = 0.0
+            loiter_left = -1.0
+            i_wp += 1
+            if i_wp >= len(route):
+                done = True
+                i_wp = len(route) - 1
+                break
+            continue   # decide again on the new leg, same tick
+        # --- commands
+        speed_c = wp.speed
+        r_lim = yaw_rate_limit(vehicle, settings, speed_c)
+        th_lim = pitch_limit(vehicle, settings, speed_c)
+        uw = u * cth
+        if loiter_left > 0.0:
+            psi_d = psi   # circling to starboard at the yaw-rate limit
+            r_c = r_lim
+        else:
+            chi_d = law.los_course(alpha, y_e, y_int, settings.lookahead, settings.integral_gain)
+            psi_d = law.crab(chi_d, cn, ce, uw) if settings.current_feedforward else chi_d
+            r_c = law.yaw_rate_command(psi_d, psi, r_lim)
+            if abs(y_e) < law.INTEGRAL_BAND * settings.lookahead:   # no wind-up in turns
+                y_int += h * law.ilos_rate(y_e, y_int, settings.lookahead, settings.integral_gain)
+        # depth target and its rate
+        if wp.altitude is not None:
+            vn_g, ve_g = uw * cps + cn, uw * sps + ce
+            lat_a, lon_a = lmap.to_latlon(n + vn_g, e + ve_g)
+            floor = float(seabed.depth_at(lat, lon))
+            floor_ahead = float(seabed.depth_at(lat_a, lon_a))
+            z_t, dz_t = floor - wp.altitude, floor_ahead - floor
+            if not math.isfinite(z_t):
+                raise ConfigError(f"{source}: {wp.source}: no seabed under the vehicle at "
+                                  f"{n:.0f} m north, {e:.0f} m east (altitude leg)")
+        elif wp.glide and leg > 1e-9:
+            frac = min(max(s_along / leg, 0.0), 1.0)
+            z_t = p_z + frac * (wp.depth - p_z)
+            dz_t = (wp.depth - p_z) / leg * uw * math.cos(law.wrap(psi - alpha)) if 0 < frac < 1 else 0.0
+        else:
+            z_t, dz_t = wp.depth, 0.0
+        w_max = law.DIVE_RATE_MARGIN * max(u, 0.0) * math.sin(th_lim)
+        dz_r = law.clip(dz_t + law.REFERENCE_GAIN * (z_t - z_r), w_max)
+        ez, dez = depth - z_r, vd - dz_r
+        ddz = -du * sth - u * cth * dth
+        th_c = law.pitch_command(ez, dez, ddz, u, th, dth, zeta5, wn5, th_lim)
+        z_r += h * dz_r
+        rec["t"].append(t)
+        rec["wp"].append(i_wp)
+        rec["xte"].append(y_e)
+        rec["ate"].append(s_along)
+        rec["psi_d"].append(psi_d)
+        rec["z_d"].append(z_t)
+        # --- the tick's command (a new segment only when it changes)
+        turning = r_c != 0.0
+        roll_trim = trim * speed_c * speed_c
+        roll_c = math.atan(r_c * speed_c / g) + roll_trim
+        cmd = (speed_c, r_c, th_c)
+        if cmd != last:
+            last = cmd
+            for key, val in (("t", t), ("speed", speed_c), ("yaw_rate", r_c), ("pitch", th_c),
+                             ("roll", roll_c), ("trim", roll_trim), ("turning", turning),
+                             ("u", u), ("du", du), ("r", r), ("dr", dr), ("phi", phi),
+                             ("dphi", dphi), ("th", th), ("dth", dth), ("psi", psi_int)):
+                cols[key].append(val)
+        # --- advance the channels over the tick (exact), position by Simpson
+        s_phi = s_turn if turning else s_rec
+        u_m, du_m = s_u.middle(u, du, speed_c)
+        r_m, dr_m = s_r.middle(r, dr, r_c)
+        th_m, _ = s_th.middle(th, dth, th_c)
+        psi_m = psi + s_r.half_integral(r, dr, r_c, r_m, dr_m)
+        u1, du1, _ = s_u.advance(u, du, speed_c)
+        r1, dr1, dpsi = s_r.advance(r, dr, r_c)
+        th1, dth1, _ = s_th.advance(th, dth, th_c)
+        if k_v or k_w:
+            phi_m, _ = s_phi.middle(phi, dphi, roll_c)
+            phi1, dphi1, _ = s_phi.advance(phi, dphi, roll_c)
+            v0 = _vel(u, r, phi, th, psi, k_v, k_w)
+            vm = _vel(u_m, r_m, phi_m, th_m, psi_m, k_v, k_w)
+            v1 = _vel(u1, r1, phi1, th1, psi + dpsi, k_v, k_w)
+        else:
+            phi1, dphi1, _ = s_phi.advance(phi, dphi, roll_c)
+            v0 = (u * cth * cps, u * cth * sps, -u * sth)
+            cm = math.cos(th_m)
+            vm = (u_m * cm * math.cos(psi_m), u_m * cm * math.sin(psi_m), -u_m * math.sin(th_m))
+            c1 = math.cos(th1)
+            p1 = psi + dpsi
+            v1 = (u1 * c1 * math.cos(p1), u1 * c1 * math.sin(p1), -u1 * math.sin(th1))
+        in_n = h / 6.0 * (v0[0] + 4.0 * vm[0] + v1[0])
+        in_e = h / 6.0 * (v0[1] + 4.0 * vm[1] + v1[1])
+        in_d = h / 6.0 * (v0[2] + 4.0 * vm[2] + v1[2])
+        if steady_current is not None:
+            in_n += cn * h
+            in_e += ce * h
+        else:
+            cnm, cem = current(t + 0.5 * h, depth + 0.5 * in_d)
+            cn1, ce1 = current(t + h, depth + in_d)
+            in_n += h / 6.0 * (cn + 4.0 * cnm + cn1)
+            in_e += h / 6.0 * (ce + 4.0 * cem + ce1)
+        h_mid = -(depth + 0.5 * in_d)
+        lat_mid = lat + 0.5 * in_n / (sn + h_mid)
+        r_m_, r_n_ = _radii(lat_mid)
+        lat_new = lat + in_n / (r_m_ + h_mid)
+        lat_mid = 0.5 * (lat + lat_new)
+        r_m_, r_n_ = _radii(lat_mid)
+        lat_new = lat + in_n / (r_m_ + h_mid)
+        lon += in_e / ((r_n_ + h_mid) * math.cos(lat_mid))
+        lat = lat_new
+        depth += in_d
+        u, du, r, dr, phi, dphi, th, dth = u1, du1, r1, dr1, phi1, dphi1, th1, dth1
+        psi_int += dpsi
+        k += 1
+    end = t
+    if not cols["t"] or end <= 0.0:
+        raise ConfigError(f"{source}: the route ends where it starts (every waypoint is within "
+                          "its acceptance radius of the start); expected a route to fly")
+    return _assemble(cols, rec, closest, reached, route, end, h, vehicle, start,
+                     (surge_d, yaw_d, pitch_d, turn_d, rec_d))
+
+
+def _radii(lat: float) -> tuple[float, float]:
+    """``earth.radii`` for one float (R_M, R_N), without numpy's per-call cost."""
+    s = math.sin(lat)
+    w = 1.0 - earth.E2 * s * s
+    r_n = earth.A_M / math.sqrt(w)
+    return r_n * (1.0 - earth.E2) / w, r_n
+
+
+def _vel(u, r, phi, th, psi, k_v, k_w):
+    """V^n = C_b^n [u, k_v u r, k_w u theta] through the water."""
+    v, w = k_v * u * r, k_w * u * th
+    cr, sr, cp, sp, ch, sh = (math.cos(phi), math.sin(phi), math.cos(th), math.sin(th),
+                              math.cos(psi), math.sin(psi))
+    return (cp * ch * u + (sr * sp * ch - cr * sh) * v + (cr * sp * ch + sr * sh) * w,
+            cp * sh * u + (sr * sp * sh + cr * ch) * v + (cr * sp * sh - sr * ch) * w,
+            -sp * u + sr * cp * v + cr * cp * w)
+
+
+def _assemble(cols, rec, closest, reached, route, end, h, vehicle, start, dyn) -> Flight:
+    surge_d, yaw_d, pitch_d, turn_d, rec_d = dyn
+    t = np.asarray(cols["t"])
+    speed = np.asarray(cols["speed"])
+    yaw_rate = np.asarray(cols["yaw_rate"])
+    pitch = np.asarray(cols["pitch"])
+    turning = np.asarray(cols["turning"], bool)
+    duration = np.diff(np.append(t, end))
+    k_y = np.array([vehicle.yaw.gain_at(s) for s in speed]) if vehicle.yaw.gain_speed_exponent \
+        else np.full(len(t), vehicle.yaw.gain)
+    k_p = np.array([vehicle.pitch.gain_at(s) for s in speed]) if vehicle.pitch.gain_speed_exponent \
+        else np.full(len(t), vehicle.pitch.gain)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rudder = np.where(k_y != 0, yaw_rate / np.where(k_y != 0, k_y, 1.0), 0.0)
+        stern = np.where(k_p != 0, pitch / np.where(k_p != 0, k_p, 1.0), 0.0)
+    table = CommandTable(t=t, duration=duration, speed=speed, rudder=rudder, stern=stern,
+                         yaw_rate=yaw_rate, pitch=pitch, roll=np.asarray(cols["roll"]),
+                         roll_trim=np.asarray(cols["trim"]), turning=turning)
+    zeros = np.zeros(len(t))
+
+    channels = {
+        "surge": TickChannel(t, speed, [surge_d], zeros, cols["u"], cols["du"], zeros),
+        "yaw": TickChannel(t, yaw_rate, [yaw_d], zeros, cols["r"], cols["dr"], cols["psi"]),
+        "roll": TickChannel(t, table.roll, [turn_d, rec_d], (~turning).astype(int), cols["phi"],
+                            cols["dphi"], zeros),
+        "pitch": TickChannel(t, pitch, [pitch_d], zeros, cols["th"], cols["dth"], zeros),
+    }
+    motion = GuidedMotion(table, channels, start.heading, vehicle.yaw.sway, vehicle.pitch.heave)
+    record = Record(np.asarray(rec["t"]), np.asarray(rec["wp"], np.int64), np.asarray(rec["xte"]),
+                    np.asarray(rec["ate"]), np.asarray(rec["psi_d"]), np.asarray(rec["z_d"]),
+                    closest, reached)
+    return Flight(table, motion, record, route, h)
