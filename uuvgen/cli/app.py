@@ -40,13 +40,14 @@ def _register() -> None:
         identify,
         import_,
         info,
+        plan,
         plot,
         schema,
         segment,
     )
 
     for module in (generate, check, schema, import_, evaluate, segment, identify, export, plot,
-                   info):
+                   info, plan):
         module.register(app)
 
 

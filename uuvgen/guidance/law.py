@@ -36,7 +36,7 @@ from __future__ import annotations
 import math
 
 HEADING_GAIN = 0.5      # K_psi, 1/s: a quarter of the Table 2 yaw channel's bandwidth
-DEPTH_POLE = 0.05       # p, rad/s: below the Table 2 pitch channel's omega_n5 = 0.066 rad/s
+DEPTH_POLE = 0.1        # p, rad/s: a dive from 2 to 20 m at 1.5 m/s overshoots 0.5 m, settles to 0.1 m in 150 s
 REFERENCE_GAIN = 0.05   # 1/s, the depth reference's approach to its target
 DIVE_RATE_MARGIN = 0.7  # the reference dives at this fraction of u sin(pitch limit)
 INTEGRAL_BAND = 0.25     # ILOS integrates only while |y_e| < this times the lookahead

@@ -56,7 +56,7 @@ def _origin(p, lmap: LocalMap) -> tuple[float, float]:
 def _pattern_points(p) -> list[tuple[float, float, float | None, bool]]:
     """(north, east, depth or None, glide) offsets of a pattern's waypoints from its origin."""
     ux, uy = math.cos(p.heading), math.sin(p.heading)
-    side = 1.0 if p.turn == "starboard" else -1.0 if hasattr(p, "turn") else 1.0
+    side = -1.0 if getattr(p, "turn", "starboard") == "port" else 1.0
     wx, wy = -uy * side, ux * side
     pts: list[tuple[float, float, float | None, bool]] = []
 
