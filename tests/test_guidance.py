@@ -109,7 +109,8 @@ def _metrics(traj, flight):
         s = (n - p.north) * math.cos(alpha) + (e - p.east) * math.sin(alpha)
         y = -(n - p.north) * math.sin(alpha) + (e - p.east) * math.cos(alpha)
         on = active == j
-        straight = on & (s > STRAIGHT_MARGIN_M) & (s < math.hypot(q.north - p.north, q.east - p.east) - STRAIGHT_MARGIN_M)
+        length = math.hypot(q.north - p.north, q.east - p.east)
+        straight = on & (s > STRAIGHT_MARGIN_M) & (s < length - STRAIGHT_MARGIN_M)
         xte.append(y[straight])
         depth_err.append(np.abs(traj.nav.depth[on] - 20.0).max())
         if j + 2 < len(route):   # the turn onto the next line: beyond it, eastwards (starboard step-over)

@@ -39,7 +39,8 @@ from uuvgen.model.channel import Dynamics
 from uuvgen.model.laav import CommandTable
 from uuvgen.nav import earth
 
-YAW_LAG_S = 1.5   # s, the yaw-rate channel's lag in reaching a commanded rate (Table 2: 2 zeta / omega_n = 0.7 s, doubled)
+# s, the yaw-rate channel's lag in reaching a commanded rate (Table 2: 2 zeta / omega_n = 0.7 s, doubled)
+YAW_LAG_S = 1.5
 
 
 @dataclass(frozen=True)
@@ -261,6 +262,8 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
             if not math.isfinite(z_t):
                 raise ConfigError(f"{source}: {wp.source}: no seabed under the vehicle at "
                                   f"{n:.0f} m north, {e:.0f} m east (altitude leg)")
+        elif wp.depth is None:   # unreachable: expand gives a depth or an altitude
+            raise AssertionError(wp.source)
         elif wp.glide and leg > 1e-9:
             frac = min(max(s_along / leg, 0.0), 1.0)
             z_t = p_z + frac * (wp.depth - p_z)
