@@ -57,6 +57,7 @@ nav:
       - Input files: guide/inputs.md
       - generate: guide/generate.md
       - Aiding sensors: guide/sensors.md
+      - Route missions (plan): guide/plan.md
       - check: guide/check.md
       - schema: guide/schema.md
       - import: guide/import.md
@@ -89,6 +90,7 @@ nav:
       - uuvgen.model: reference/model.md
       - uuvgen.nav: reference/nav.md
       - uuvgen.sensors: reference/sensors.md
+      - uuvgen.guidance: reference/guidance.md
       - uuvgen.segment: reference/segment.md
       - uuvgen.identify: reference/identify.md
       - uuvgen.evaluate: reference/evaluate.md

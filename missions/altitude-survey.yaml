@@ -1,7 +1,7 @@
 # Altitude following over a sloping seabed: a racetrack of two 1500-m legs 200 m apart,
 # flown 8 m above a seabed that deepens 1 % to the north and shoals 0.5 % to the east
 # (40 m deep at the start), at 1.8 m/s; the depth autopilot holds the altitude the DVL
-# would see (docs/guide/guidance.md).
+# would see (docs/guide/plan.md).
 schema_version: 1
 name: altitude-survey
 vehicle: ../vehicles/table2.yaml

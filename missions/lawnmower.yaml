@@ -1,6 +1,6 @@
 # A lawnmower survey as an operator plans it: five 1200-m lines heading north and south,
 # 50 m apart, stepping over to starboard, at 2 m/s and 20 m depth, from rest; flown by the
-# guidance and autopilot (docs/guide/guidance.md) with a tactical-grade IMU. `uuvgen plan`
+# guidance and autopilot (docs/guide/plan.md) with a tactical-grade IMU. `uuvgen plan`
 # shows the waypoints it expands to.
 schema_version: 1
 name: lawnmower

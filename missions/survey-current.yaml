@@ -1,7 +1,7 @@
 # A lawnmower in a cross current: six 800-m lines north and south, 50 m apart, at 1.5 m/s
 # and 15 m depth, with a 0.3 m/s current setting east (across the lines). The autopilot
 # crabs into the current it measures and its integral line-of-sight law takes the rest, so
-# the lines are flown straight over ground (docs/guide/guidance.md).
+# the lines are flown straight over ground (docs/guide/plan.md).
 schema_version: 1
 name: survey-current
 vehicle: ../vehicles/table2.yaml

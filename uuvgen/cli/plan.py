@@ -26,7 +26,7 @@ def register(app: typer.Typer) -> None:
 
         Example: uuvgen plan missions/lawnmower.yaml -o expanded.yaml
 
-        Guide: docs/guide/guidance.md.
+        Guide: docs/guide/plan.md (route missions, the guidance and the autopilot).
         """
         import yaml
 

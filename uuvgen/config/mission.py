@@ -143,7 +143,7 @@ class Current(Model):
 MAX_CURRENT_MPS = 20.0     # an ocean current (the fastest tidal races run at ~8 m/s)
 
 
-# --- a route: waypoints and survey patterns (uuvgen.guidance; manual: guide/guidance.md) ---
+# --- a route: waypoints and survey patterns (uuvgen.guidance; manual: guide/plan.md) ---
 
 MAX_ROUTE_M = 1e7          # a waypoint's north/east offset, a pattern's lengths (10 000 km)
 
@@ -297,7 +297,7 @@ Pattern = Annotated[Lawnmower | Racetrack | ExpandingSquare | DiveProfile,
 
 
 class GuidanceSettings(Model):
-    """The guidance law and autopilot (manual: guide/guidance.md); every key has a default."""
+    """The guidance law and autopilot (manual: guide/plan.md); every key has a default."""
 
     autopilot_rate: Frequency = Field(10.0, description="command update rate")
     lookahead: Length = Field(20.0, description="LOS lookahead distance Delta")

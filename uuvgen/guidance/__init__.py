@@ -1,4 +1,4 @@
-"""Guidance and autopilot: missions as operators write them (manual: guide/guidance.md).
+"""Guidance and autopilot: missions as operators write them (manual: guide/plan.md).
 
 A mission gives a route (``waypoints`` and survey ``patterns``: lawnmower, racetrack,
 expanding square, dive profile), each leg with a speed and a depth or an altitude above the
