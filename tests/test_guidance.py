@@ -135,8 +135,8 @@ def test_lawnmower_is_flown_as_planned_and_exactly(tmp_path, current, rms_limit)
 
 
 def test_lawnmower_is_exact(tmp_path):
-    """`uuvgen check` of the survey (started at its depth: the INS's own truncation error in
-    a 12-deg dive reaches 1.2 mm of depth in 40 min, see docs/guide/plan.md)."""
+    """`uuvgen check` of the survey, started at its depth (after a 12-deg dive the check's
+    depth drifts by 5e-7 m/s, as after the same dive in a segment mission: docs/guide/plan.md)."""
     inputs = load_inputs(_survey(tmp_path, "exact", "current: {speed: 0.3 m/s, towards: 90 deg}",
                                  start_depth=20.0), imu="none")
     traj = generate(inputs)

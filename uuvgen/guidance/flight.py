@@ -271,11 +271,14 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
         else:
             z_t, dz_t = wp.depth, 0.0
         w_max = law.DIVE_RATE_MARGIN * max(u, 0.0) * math.sin(th_lim)
-        dz_r = law.clip(dz_t + law.REFERENCE_GAIN * (z_t - z_r), w_max)
+        # second-order reference (critically damped at REFERENCE_GAIN), its rate within w_max
+        wr = law.REFERENCE_GAIN
+        ddz_r = wr * wr * (z_t - z_r) + 2.0 * wr * (dz_t - dz_r)
         ez, dez = depth - z_r, vd - dz_r
-        ddz = -du * sth - u * cth * dth
+        ddz = -du * sth - u * cth * dth - ddz_r
         th_c = law.pitch_command(ez, dez, ddz, u, th, dth, zeta5, wn5, th_lim)
-        z_r += h * dz_r
+        z_r += h * dz_r + 0.5 * h * h * ddz_r
+        dz_r = law.clip(dz_r + h * ddz_r, w_max)
         rec["t"].append(t)
         rec["wp"].append(i_wp)
         rec["xte"].append(y_e)

@@ -18,9 +18,10 @@
 * Heading autopilot: a yaw-rate command r_c = sat(K_psi wrap(psi_d - psi)) within the
   vehicle's limit (the smaller of ``max_yaw_rate`` and K_dwz(u) times the rudder limit); the
   yaw-rate channel (xi_2 = 0.42, omega_n2 = 1.2 rad/s for Table 2) is the inner loop.
-* Depth autopilot: the depth z follows a reference z_r that moves toward the target at
-  most at the dive rate the pitch limit allows; with e = z - z_r the pitch target is the
-  input that places the three poles of (z, theta, theta') at -p:
+* Depth autopilot: the depth z follows a reference z_r, critically damped second order
+  toward the target (natural frequency ``REFERENCE_GAIN``; its rate held within the dive
+  rate the pitch limit allows); with e = z - z_r the pitch target is the input that places
+  the three poles of (z, theta, theta') at -p:
 
       theta''_d = (p^3 e + 3 p^2 e' + 3 p e'') / (u cos theta),
       theta_c = theta + (theta''_d + 2 xi_5 omega_n5 theta') / omega_n5^2
@@ -36,8 +37,8 @@ from __future__ import annotations
 import math
 
 HEADING_GAIN = 0.5      # K_psi, 1/s: a quarter of the Table 2 yaw channel's bandwidth
-DEPTH_POLE = 0.1        # p, rad/s: a dive from 2 to 20 m at 1.5 m/s overshoots 0.5 m, settles to 0.1 m in 150 s
-REFERENCE_GAIN = 0.05   # 1/s, the depth reference's approach to its target
+DEPTH_POLE = 0.1        # p, rad/s: a dive from 2 to 20 m at 1.5 m/s: no overshoot, within 0.04 m in 150 s
+REFERENCE_GAIN = 0.08   # rad/s, the depth reference: critically damped second order toward the target
 DIVE_RATE_MARGIN = 0.7  # the reference dives at this fraction of u sin(pitch limit)
 INTEGRAL_BAND = 0.25     # ILOS integrates only while |y_e| < this times the lookahead
 MIN_CONTROL_SPEED = 0.3  # m/s: below it the depth law holds the pitch target at 0
