@@ -146,7 +146,7 @@ def _truth(traj):
 @pytest.mark.parametrize("mission, rate, yaw_source", [
     ("table3", 1.0, "auto"), ("table3", 1.0, "heading"), ("table3", 10.0, "heading"),
     ("dive-climb", 1.0, "heading"), ("dive-climb", 10.0, "auto"),
-    ("lawnmower", 1.0, "heading"), ("lawnmower", 10.0, "heading"),
+    ("lawnmower-segments", 1.0, "heading"), ("lawnmower-segments", 10.0, "heading"),
 ])
 def test_generated_missions_switches_and_labels(mission, rate, yaw_source):
     from uuvgen.generate import generate, load_inputs
