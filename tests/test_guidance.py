@@ -239,3 +239,59 @@ def test_patterns_expand_and_fly(tmp_path, pattern, count):
         assert depths[0] == 5 and depths[1] == pytest.approx(25) and depths[2] == pytest.approx(5)
         assert f.route[1].north == pytest.approx(20 / math.tan(math.radians(10)))
     assert f.record.reached.all()
+
+
+def test_altitude_is_held_over_a_sloping_seabed(tmp_path):
+    from uuvgen.guidance import seabed_model
+
+    p = tmp_path / "alt.yaml"
+    p.write_text(textwrap.dedent(f"""\
+        schema_version: 1
+        name: alt
+        vehicle: {VEHICLE}
+        rate: 20 Hz
+        start: {{lat: 30.6333 deg, lon: 120.2 deg, depth: 32 m, heading: 0 deg, speed: 1.8 m/s}}
+        seabed: {{depth: 40 m, slope_north: 1 %, slope_east: -0.5 %}}
+        patterns:
+          - {{type: racetrack, heading: 0 deg, length: 800 m, width: 200 m, turn: starboard,
+             speed: 1.8 m/s, altitude: 8 m}}
+        """))
+    inputs = load_inputs(p, imu="none")
+    traj = generate(inputs)
+    floor = seabed_model(inputs.mission, str(p)).depth_at(traj.nav.lat, traj.nav.lon)
+    altitude = floor - traj.nav.depth
+    settled = traj.nav.t > 200.0
+    assert np.ptp(floor) > 5.0                     # the seabed changes by metres under the track
+    assert np.abs(altitude[settled] - 8.0).max() < 0.2
+    assert inputs.flight.record.reached.all()
+
+
+def test_a_varying_current_function_flies_like_the_steady_current(tmp_path):
+    """The (t, depth) current path (a depth/time-varying current) agrees with the tuple path
+    when the function is constant."""
+    from uuvgen.guidance import Settings, expand, fly
+
+    inputs = load_inputs(_survey(tmp_path, "c", "current: {speed: 0.3 m/s, towards: 90 deg}", lines=1),
+                         imu="none")
+    m = inputs.mission
+    c = m.current.n_e
+    args = (expand(m), m.start, inputs.vehicle, Settings.of(m.guidance), m.rate, 9.8)
+    a = fly(*args, current=c)
+    b = fly(*args, current=lambda t, d: c)
+    assert len(a.table.t) == len(b.table.t)
+    np.testing.assert_allclose(a.record.cross_track, b.record.cross_track, atol=1e-9)
+
+
+def test_psins_baseline_refuses_a_route(tmp_path):
+    r = uuvgen("generate", _survey(tmp_path, "ps", lines=1), "--model", "psins", "-o",
+               tmp_path / "p.h5")
+    assert r.returncode == 2 and "segment missions only" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_mission_needs_segments_or_a_route(tmp_path):
+    p = tmp_path / "none.yaml"
+    p.write_text(f"schema_version: 1\nname: n\nvehicle: {VEHICLE}\nrate: 10 Hz\n"
+                 "start: {lat: 30 deg, lon: 120 deg, depth: 5 m, heading: 0 deg}\n")
+    r = uuvgen("generate", p, "-o", tmp_path / "n.h5")
+    assert r.returncode == 2 and "segments" in r.stderr and len(r.stderr.strip().splitlines()) == 1
