@@ -5,7 +5,8 @@
    the straight parts (the lines less 20 m at each end), the worst depth error and turn
    overshoot, and `uuvgen check` (true increments).
 2. Speed, whole process (`uuvgen generate ... -q`, median of 3): the Table 3 hour against a
-   4-hour survey (20 lines of 1.05 km) at 100 Hz; the issue asks for < 4x.
+   4-hour survey (20 lines of 1.05 km) at 100 Hz with the same IMU (paper-5.1); the issue
+   asks for < 4x.
 Prints the figures; asserts nothing.
 """
 
@@ -32,7 +33,7 @@ def mission(tmp: Path, name: str, lines: int, length: str, current: str = "") ->
         schema_version: 1
         name: {name}
         vehicle: {ROOT / 'vehicles/table2.yaml'}
-        imu: {ROOT / 'vehicles/imu/tactical.yaml'}
+        imu: {ROOT / 'vehicles/imu/paper-5.1.yaml'}
         rate: 100 Hz
         start: {{lat: 30.6333 deg, lon: 120.2 deg, depth: 20 m, heading: 0 deg, speed: 1.5 m/s}}
         {current}

@@ -78,10 +78,17 @@ class TickChannel:
         self.v0 = np.asarray(v0, float)
         self.integral0 = np.asarray(integral0, float)
 
-    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Value, rate and integral from ``starts[0]`` at sorted times ``t`` (s)."""
+    def segment_of(self, t: np.ndarray) -> np.ndarray:
+        """Index of the segment holding each time (channels sharing ``starts`` share it)."""
+        return np.maximum(np.searchsorted(self.starts, t, side="right") - 1, 0)
+
+    def evaluate(self, t: np.ndarray, k: np.ndarray | None = None
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Value, rate and integral from ``starts[0]`` at sorted times ``t`` (s); ``k`` the
+        segments of ``t`` (``segment_of``) when already known."""
         t = np.asarray(t, float)
-        k = np.maximum(np.searchsorted(self.starts, t, side="right") - 1, 0)
+        if k is None:
+            k = self.segment_of(t)
         tau = t - self.starts[k]
         target = self.targets[k]
         e0 = self.y0[k] - target

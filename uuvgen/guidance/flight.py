@@ -43,6 +43,11 @@ from uuvgen.nav import earth
 YAW_LAG_S = 1.5
 
 
+COLUMNS = ("t", "speed", "yaw_rate", "pitch", "roll", "trim", "turning", "u", "du", "r", "dr",
+           "phi", "dphi", "th", "dth", "psi")
+TICK_COLUMNS = ("t", "wp", "xte", "ate", "psi_d", "z_d")
+
+
 @dataclass(frozen=True)
 class Settings:
     """The guidance settings in SI (``config.mission.GuidanceSettings``)."""
@@ -149,10 +154,15 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
     psi0 = start.heading
     lat, lon, depth = start.lat, start.lon, start.depth
     # outputs per tick (segment starts)
-    cols: dict[str, list] = {k: [] for k in ("t", "speed", "yaw_rate", "pitch", "roll", "trim",
-                                             "turning", "u", "du", "r", "dr", "phi", "dphi",
-                                             "th", "dth", "psi")}
-    rec: dict[str, list] = {k: [] for k in ("t", "wp", "xte", "ate", "psi_d", "z_d")}
+    rows: list[tuple] = []     # per command segment: COLUMNS
+    ticks: list[tuple] = []    # per tick: TICK_COLUMNS
+    limits: dict[float, tuple[float, float]] = {}   # speed -> (yaw-rate limit, pitch limit)
+
+    def limits_at(speed: float) -> tuple[float, float]:
+        if speed not in limits:
+            limits[speed] = (yaw_rate_limit(vehicle, settings, speed),
+                             pitch_limit(vehicle, settings, speed))
+        return limits[speed]
     closest = np.full(len(route), np.inf)
     reached = np.zeros(len(route), bool)
     i_wp = 0
@@ -161,6 +171,8 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
     z_r, dz_r = start.depth, 0.0
     loiter_left = -1.0
     last = None
+    leg_i = -1
+    leg = alpha = ca = sa = ahead = 0.0
     k = 0
     t = 0.0
     done = False
@@ -183,13 +195,17 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
         vd = -u * sth + (k_w * u * th * cth * math.cos(phi) if k_w else 0.0)
         # --- leg geometry and waypoint switching
         wp = route[i_wp]
-        dn, de = wp.north - p_n, wp.east - p_e
-        leg = math.hypot(dn, de)
-        if leg > 1e-9:
-            alpha = math.atan2(de, dn)
-        else:
+        if leg_i != i_wp:   # a new leg: its geometry and wheel-over distance, once
+            leg_i = i_wp
+            leg = math.hypot(wp.north - p_n, wp.east - p_e)
+            ahead = -1.0
+            if leg > 1e-9:
+                alpha = math.atan2(wp.east - p_e, wp.north - p_n)
+                ca, sa = math.cos(alpha), math.sin(alpha)
+                ahead = _wheel_over(route, i_wp, alpha, limits_at)
+        if leg <= 1e-9:
             alpha = psi
-        ca, sa = math.cos(alpha), math.sin(alpha)
+            ca, sa = math.cos(alpha), math.sin(alpha)
         s_along = (n - p_n) * ca + (e - p_e) * sa
         y_e = -(n - p_n) * sa + (e - p_e) * ca
         dist = math.hypot(wp.north - n, wp.east - e)
@@ -215,18 +231,8 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
                 switch = True
         elif s_along >= leg:
             switch = True
-        elif i_wp + 1 < len(route):
-            nxt = route[i_wp + 1]
-            dn2, de2 = nxt.north - wp.north, nxt.east - wp.east
-            if math.hypot(dn2, de2) > 1e-9 and leg > 1e-9:
-                turn = abs(law.wrap(math.atan2(de2, dn2) - alpha))
-                if turn < math.radians(150.0):
-                    radius = wp.speed / yaw_rate_limit(vehicle, settings, nxt.speed)
-                    miss = radius * (1.0 / math.cos(0.5 * turn) - 1.0)
-                    if miss <= 0.8 * wp.acceptance_radius:
-                        ahead = radius * math.tan(0.5 * turn) + wp.speed * YAW_LAG_S
-                        if leg - s_along <= ahead:
-                            switch = True
+        elif ahead >= 0.0 and leg - s_along <= ahead:
+            switch = True
         if switch:
             p_n, p_e = wp.north, wp.east
             p_z = wp.depth if wp.depth is not None else depth
@@ -240,8 +246,7 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
             continue   # decide again on the new leg, same tick
         # --- commands
         speed_c = wp.speed
-        r_lim = yaw_rate_limit(vehicle, settings, speed_c)
-        th_lim = pitch_limit(vehicle, settings, speed_c)
+        r_lim, th_lim = limits_at(speed_c)
         uw = u * cth
         if loiter_left > 0.0:
             psi_d = psi   # circling to starboard at the yaw-rate limit
@@ -279,12 +284,7 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
         th_c = law.pitch_command(ez, dez, ddz, u, th, dth, zeta5, wn5, th_lim)
         z_r += h * dz_r + 0.5 * h * h * ddz_r
         dz_r = law.clip(dz_r + h * ddz_r, w_max)
-        rec["t"].append(t)
-        rec["wp"].append(i_wp)
-        rec["xte"].append(y_e)
-        rec["ate"].append(s_along)
-        rec["psi_d"].append(psi_d)
-        rec["z_d"].append(z_t)
+        ticks.append((t, i_wp, y_e, s_along, psi_d, z_t))
         # --- the tick's command (a new segment only when it changes)
         turning = r_c != 0.0
         roll_trim = trim * speed_c * speed_c
@@ -292,20 +292,25 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
         cmd = (speed_c, r_c, th_c)
         if cmd != last:
             last = cmd
-            for key, val in (("t", t), ("speed", speed_c), ("yaw_rate", r_c), ("pitch", th_c),
-                             ("roll", roll_c), ("trim", roll_trim), ("turning", turning),
-                             ("u", u), ("du", du), ("r", r), ("dr", dr), ("phi", phi),
-                             ("dphi", dphi), ("th", th), ("dth", dth), ("psi", psi_int)):
-                cols[key].append(val)
+            rows.append((t, speed_c, r_c, th_c, roll_c, roll_trim, turning, u, du, r, dr, phi,
+                         dphi, th, dth, psi_int))
         # --- advance the channels over the tick (exact), position by Simpson
         s_phi = s_turn if turning else s_rec
-        u_m, du_m = s_u.middle(u, du, speed_c)
+        if du == 0.0 and u == speed_c:   # settled exactly: the closed form is the constant
+            u_m = u1 = u
+            du1 = 0.0
+        else:
+            u_m, _ = s_u.middle(u, du, speed_c)
+            u1, du1, _ = s_u.advance(u, du, speed_c)
+        if dth == 0.0 and th == th_c:
+            th_m = th1 = th
+            dth1 = 0.0
+        else:
+            th_m, _ = s_th.middle(th, dth, th_c)
+            th1, dth1, _ = s_th.advance(th, dth, th_c)
         r_m, dr_m = s_r.middle(r, dr, r_c)
-        th_m, _ = s_th.middle(th, dth, th_c)
         psi_m = psi + s_r.half_integral(r, dr, r_c, r_m, dr_m)
-        u1, du1, _ = s_u.advance(u, du, speed_c)
         r1, dr1, dpsi = s_r.advance(r, dr, r_c)
-        th1, dth1, _ = s_th.advance(th, dth, th_c)
         if k_v or k_w:
             phi_m, _ = s_phi.middle(phi, dphi, roll_c)
             phi1, dphi1, _ = s_phi.advance(phi, dphi, roll_c)
@@ -332,10 +337,8 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
             in_n += h / 6.0 * (cn + 4.0 * cnm + cn1)
             in_e += h / 6.0 * (ce + 4.0 * cem + ce1)
         h_mid = -(depth + 0.5 * in_d)
+        # radii at the mid-point (from the origin's R_M: off by 1e-5 of 1e-8 rad, below rounding)
         lat_mid = lat + 0.5 * in_n / (sn + h_mid)
-        r_m_, r_n_ = _radii(lat_mid)
-        lat_new = lat + in_n / (r_m_ + h_mid)
-        lat_mid = 0.5 * (lat + lat_new)
         r_m_, r_n_ = _radii(lat_mid)
         lat_new = lat + in_n / (r_m_ + h_mid)
         lon += in_e / ((r_n_ + h_mid) * math.cos(lat_mid))
@@ -345,11 +348,32 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
         psi_int += dpsi
         k += 1
     end = t
-    if not cols["t"] or end <= 0.0:
+    if not rows or end <= 0.0:
         raise ConfigError(f"{source}: the route ends where it starts (every waypoint is within "
                           "its acceptance radius of the start); expected a route to fly")
+    cols = dict(zip(COLUMNS, (list(c) for c in zip(*rows, strict=True)), strict=True))
+    rec = dict(zip(TICK_COLUMNS, (list(c) for c in zip(*ticks, strict=True)), strict=True))
     return _assemble(cols, rec, closest, reached, route, end, h, vehicle, start,
                      (surge_d, yaw_d, pitch_d, turn_d, rec_d))
+
+
+def _wheel_over(route: list[Waypoint], i: int, alpha: float, limits_at) -> float:
+    """Distance before waypoint ``i`` where the turn onto the next leg starts (module
+    docstring), or -1 where the vehicle turns at the waypoint itself."""
+    if i + 1 >= len(route):
+        return -1.0
+    wp, nxt = route[i], route[i + 1]
+    dn, de = nxt.north - wp.north, nxt.east - wp.east
+    if math.hypot(dn, de) <= 1e-9:
+        return -1.0
+    turn = abs(law.wrap(math.atan2(de, dn) - alpha))
+    if turn >= math.radians(150.0):
+        return -1.0
+    radius = wp.speed / limits_at(nxt.speed)[0]
+    miss = radius * (1.0 / math.cos(0.5 * turn) - 1.0)
+    if miss > 0.8 * wp.acceptance_radius:
+        return -1.0
+    return radius * math.tan(0.5 * turn) + wp.speed * YAW_LAG_S
 
 
 def _radii(lat: float) -> tuple[float, float]:

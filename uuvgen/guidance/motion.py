@@ -45,10 +45,12 @@ class GuidedMotion:
                    for ch in (self.surge, self.yaw, self.roll, self.pitch))
 
     def evaluate(self, t: np.ndarray, side: Side = "right") -> MotionSample:
-        u, du, _ = self.surge.evaluate(t)
-        r, dr, psi = self.yaw.evaluate(t)
-        phi, dphi, _ = self.roll.evaluate(t)
-        theta, dtheta, _ = self.pitch.evaluate(t)
+        t = np.asarray(t, float)
+        k = self.surge.segment_of(t)   # the four channels share the command table's starts
+        u, du, _ = self.surge.evaluate(t, k)
+        r, dr, psi = self.yaw.evaluate(t, k)
+        phi, dphi, _ = self.roll.evaluate(t, k)
+        theta, dtheta, _ = self.pitch.evaluate(t, k)
         v = dv = w = dw = None
         if self.k_v != 0.0:
             v, dv = self.k_v * u * r, self.k_v * (du * r + u * dr)
