@@ -63,6 +63,15 @@ def test_tick_channel_matches_piecewise_channel():
             np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * (1 + np.abs(b).max()))
 
 
+def test_settled_tick_channel_is_constant():
+    starts = np.arange(5.0)
+    fast = TickChannel(starts, np.full(5, 0.3), [Dynamics(0.42, 1.235)], np.zeros(5, int),
+                       np.full(5, 0.3), np.zeros(5), 0.3 * starts)
+    assert fast.settled
+    y, dy, integ = fast.evaluate(np.linspace(0, 6, 50))
+    assert np.all(y == 0.3) and np.all(dy == 0) and np.allclose(integ, 0.3 * np.linspace(0, 6, 50))
+
+
 def test_step_is_the_closed_form():
     dyn = Dynamics(0.42, 1.235)
     step = Step.of(dyn, 0.1)

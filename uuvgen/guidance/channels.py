@@ -77,6 +77,8 @@ class TickChannel:
         self.y0 = np.asarray(y0, float)
         self.v0 = np.asarray(v0, float)
         self.integral0 = np.asarray(integral0, float)
+        # a channel held exactly (depth or speed never changed): no transcendental to evaluate
+        self.settled = bool(np.all(self.y0 == self.targets) and not np.any(self.v0))
 
     def segment_of(self, t: np.ndarray) -> np.ndarray:
         """Index of the segment holding each time (channels sharing ``starts`` share it)."""
@@ -93,9 +95,12 @@ class TickChannel:
         target = self.targets[k]
         e0 = self.y0[k] - target
         v0 = self.v0[k]
-        e = np.empty_like(t)
-        de = np.empty_like(t)
-        integ = np.empty_like(t)
+        e = np.zeros_like(t)
+        de = np.zeros_like(t)
+        integ = np.zeros_like(t)
+        if self.settled:   # every segment starts at its target at rest: the channel is constant
+            integ += self.integral0[k] + target * tau
+            return target + e, de, integ
         for j, dyn in enumerate(self.dynamics):
             sel = slice(None) if len(self.dynamics) == 1 else (self.which[k] == j)
             c, s = dyn.transition(tau[sel])

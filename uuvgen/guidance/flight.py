@@ -129,6 +129,8 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
     rec_d = Dynamics(vehicle.roll.recovery_xi, vehicle.roll.recovery_wn)
     s_u, s_r, s_th = Step.of(surge_d, h), Step.of(yaw_d, h), Step.of(pitch_d, h)
     s_turn, s_rec = Step.of(turn_d, h), Step.of(rec_d, h)
+    y_sig, y_wn2, y_c, y_s, y_ch, y_sh = s_r.sigma, s_r.wn2, s_r.c, s_r.s, s_r.c_half, s_r.s_half
+    half = 0.5 * h
     k_v, k_w, trim = vehicle.yaw.sway, vehicle.pitch.heave, vehicle.roll.trim
     zeta5, wn5 = vehicle.pitch.zeta, vehicle.pitch.omega_n
     g = gravity_mps2
@@ -163,8 +165,8 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
             limits[speed] = (yaw_rate_limit(vehicle, settings, speed),
                              pitch_limit(vehicle, settings, speed))
         return limits[speed]
-    closest = np.full(len(route), np.inf)
-    reached = np.zeros(len(route), bool)
+    closest = [math.inf] * len(route)   # lists: numpy scalars are slow in the loop
+    reached = [False] * len(route)
     i_wp = 0
     p_n, p_e, p_z = 0.0, 0.0, start.depth     # the leg's start point and depth
     y_int = 0.0
@@ -308,9 +310,16 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
         else:
             th_m, _ = s_th.middle(th, dth, th_c)
             th1, dth1, _ = s_th.advance(th, dth, th_c)
-        r_m, dr_m = s_r.middle(r, dr, r_c)
-        psi_m = psi + s_r.half_integral(r, dr, r_c, r_m, dr_m)
-        r1, dr1, dpsi = s_r.advance(r, dr, r_c)
+        # yaw rate and heading: Step.middle/half_integral/advance of s_r, inlined (hot loop)
+        er = r - r_c
+        ar = y_sig * er + dr
+        br = y_wn2 * er + y_sig * dr
+        er_m, dr_m = y_ch * er + y_sh * ar, y_ch * dr - y_sh * br
+        r_m = r_c + er_m
+        psi_m = psi + r_c * half - (2.0 * y_sig * (er_m - er) + (dr_m - dr)) / y_wn2
+        er1, dr1 = y_c * er + y_s * ar, y_c * dr - y_s * br
+        r1 = r_c + er1
+        dpsi = r_c * h - (2.0 * y_sig * (er1 - er) + (dr1 - dr)) / y_wn2
         if k_v or k_w:
             phi_m, _ = s_phi.middle(phi, dphi, roll_c)
             phi1, dphi1, _ = s_phi.advance(phi, dphi, roll_c)
@@ -353,7 +362,7 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
                           "its acceptance radius of the start); expected a route to fly")
     cols = dict(zip(COLUMNS, (list(c) for c in zip(*rows, strict=True)), strict=True))
     rec = dict(zip(TICK_COLUMNS, (list(c) for c in zip(*ticks, strict=True)), strict=True))
-    return _assemble(cols, rec, closest, reached, route, end, h, vehicle, start,
+    return _assemble(cols, rec, np.array(closest), np.array(reached, bool), route, end, h, vehicle, start,
                      (surge_d, yaw_d, pitch_d, turn_d, rec_d))
 
 
