@@ -106,6 +106,10 @@ def main() -> None:
         dur = load_inputs(long, imu="none").mission.duration
         print(f"  Table 3 hour: {a:.2f} s; survey of {dur / 3600:.2f} h: {b:.2f} s; "
               f"ratio {b / a:.2f} (target < 4)")
+        fast = tmp / "survey-4h-10hz.yaml"
+        fast.write_text(long.read_text().replace("patterns:", "guidance: {autopilot_rate: 10 Hz}\npatterns:"))
+        c = statistics.median(wall([*gen, str(fast), "-o", out, "--force", "-q"]) for _ in range(3))
+        print(f"  the same survey with a 10 Hz autopilot: {c:.2f} s; ratio {c / a:.2f}")
 
 
 if __name__ == "__main__":

@@ -52,7 +52,7 @@ TICK_COLUMNS = ("t", "wp", "xte", "ate", "psi_d", "z_d")
 class Settings:
     """The guidance settings in SI (``config.mission.GuidanceSettings``)."""
 
-    autopilot_rate: float = 10.0
+    autopilot_rate: float = 5.0
     lookahead: float = 20.0
     integral_gain: float = 0.5
     max_yaw_rate: float = math.radians(6.0)
