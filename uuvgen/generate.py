@@ -154,6 +154,8 @@ def check_inputs(inputs: Inputs) -> None:
                 raise ConfigError(f"{vsource}: {field}: {exc}") from None
     speeds = [inputs.mission.start.speed] + [s.speed for s in inputs.mission.segments
                                              if s.speed is not None]
+    if inputs.flight is not None:
+        speeds += [w.speed for w in inputs.flight.route]
     problems = vehicle_problems(veh, speeds)
     if problems:
         field, what = problems[0]

@@ -21,7 +21,7 @@ Patterns (``config.mission``), with u the axis (``heading``) and w the unit vect
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from uuvgen.errors import ConfigError
 from uuvgen.guidance.geo import LocalMap
@@ -173,4 +173,4 @@ def waypoint_item(w: Waypoint) -> dict:
     return item
 
 
-__all__ = ["Waypoint", "expand", "planned_duration", "to_document", "waypoint_item", "replace"]
+__all__ = ["Waypoint", "expand", "planned_duration", "to_document", "waypoint_item"]
