@@ -57,6 +57,7 @@ nav:
       - Input files: guide/inputs.md
       - generate: guide/generate.md
       - Aiding sensors: guide/sensors.md
+      - Route missions (plan): guide/plan.md
       - check: guide/check.md
       - navigate: guide/navigate.md
       - schema: guide/schema.md
@@ -92,6 +93,7 @@ nav:
       - uuvgen.nav: reference/nav.md
       - uuvgen.sensors: reference/sensors.md
       - uuvgen.navigate: reference/navigate.md
+      - uuvgen.guidance: reference/guidance.md
       - uuvgen.segment: reference/segment.md
       - uuvgen.identify: reference/identify.md
       - uuvgen.evaluate: reference/evaluate.md

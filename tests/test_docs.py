@@ -14,7 +14,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMANDS = ("generate", "check", "schema", "import", "evaluate", "segment", "identify",
-            "export", "plot", "info", "navigate", "batch")
+            "export", "plot", "info", "navigate", "batch", "plan")
 
 
 @pytest.fixture(scope="module")

@@ -80,13 +80,14 @@ def _register() -> None:
         import_,
         info,
         navigate,
+        plan,
         plot,
         schema,
         segment,
     )
 
     for module in (generate, check, schema, import_, evaluate, segment, identify, export, plot,
-                   info, navigate, batch):
+                   info, navigate, batch, plan):
         module.register(app)
 
 

@@ -1,0 +1,437 @@
+"""The closed loop: the route flown by the guidance and autopilot over the LAAV channels.
+
+Every autopilot tick (period h = n / rate, n = round(rate / autopilot_rate) >= 1 IMU
+intervals, so every command change falls on a truth sample) the autopilot reads the
+vehicle's state, decides the speed setting, yaw-rate target and pitch target
+(``law``), and holds them until the next tick. Over the tick every channel is the exact
+closed form of ``model.channel`` (``channels.Step``), its state carried across; heading is
+its exact integral; position integrates V^n = C_b^n [u, v, w] + current by Simpson's rule on
+the closed-form states at the tick's ends and middle (error < 1e-12 m per tick for the
+paper's vehicle), with the synthesis's radii. Nothing integrates an ODE numerically: the
+commands become a ``CommandTable`` of piecewise-constant targets that the exact synthesis
+renders (``motion.GuidedMotion``), and the truth it computes is the trajectory whose
+positions the loop saw, to the Simpson error.
+
+Waypoint switching: a waypoint is reached inside its circle of acceptance; where the next
+leg turns by Delta chi and the turn of radius R = U / r_max passes the corner at
+R (sec(Delta chi / 2) - 1) within the acceptance radius, the vehicle turns ahead at the
+wheel-over point, R tan(Delta chi / 2) + U t_lag before the waypoint (t_lag: the yaw
+channel's lag); a waypoint passed abeam without entering the circle is recorded as missed
+(its closest approach is in the record). After the last waypoint (and its loiter) the run
+ends.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from uuvgen.config.vehicle import Vehicle
+from uuvgen.errors import ConfigError
+from uuvgen.guidance import law
+from uuvgen.guidance.channels import Step, TickChannel
+from uuvgen.guidance.geo import LocalMap
+from uuvgen.guidance.motion import GuidedMotion
+from uuvgen.guidance.plan import Waypoint
+from uuvgen.model.channel import Dynamics
+from uuvgen.model.laav import CommandTable
+from uuvgen.nav import earth
+
+# s, the yaw-rate channel's lag in reaching a commanded rate (Table 2: 2 zeta / omega_n = 0.7 s, doubled)
+YAW_LAG_S = 1.5
+
+
+COLUMNS = ("t", "speed", "yaw_rate", "pitch", "roll", "trim", "turning", "u", "du", "r", "dr",
+           "phi", "dphi", "th", "dth", "psi")
+TICK_COLUMNS = ("t", "wp", "xte", "ate", "psi_d", "z_d")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The guidance settings in SI (``config.mission.GuidanceSettings``)."""
+
+    autopilot_rate: float = 5.0
+    lookahead: float = 20.0
+    integral_gain: float = 0.5
+    max_yaw_rate: float = math.radians(6.0)
+    max_pitch: float = math.radians(15.0)
+    top_speed: float = 3.0
+    current_feedforward: bool = True
+    max_duration: float | None = None
+
+    @classmethod
+    def of(cls, spec) -> Settings:
+        if spec is None:
+            return cls()
+        return cls(spec.autopilot_rate, spec.lookahead, spec.integral_gain, spec.max_yaw_rate,
+                   spec.max_pitch, spec.top_speed, spec.current_feedforward, spec.max_duration)
+
+
+@dataclass(frozen=True)
+class Record:
+    """The guidance's view at every tick: time (s from the start), target waypoint index,
+    cross-track and along-track error (m) on the active leg, heading and depth targets."""
+
+    t: np.ndarray
+    waypoint: np.ndarray
+    cross_track: np.ndarray
+    along_track: np.ndarray
+    heading_target: np.ndarray
+    depth_target: np.ndarray
+    closest: np.ndarray       # closest approach to each waypoint (m), seen at the ticks
+    reached: np.ndarray       # bool per waypoint: inside its circle of acceptance
+
+
+@dataclass(frozen=True)
+class Flight:
+    table: CommandTable
+    motion: GuidedMotion
+    record: Record
+    route: list[Waypoint]
+    period: float
+
+    @property
+    def duration(self) -> float:
+        return self.table.end
+
+
+def yaw_rate_limit(vehicle: Vehicle, settings: Settings, speed: float) -> float:
+    """The largest yaw-rate command at speed setting ``speed``: the guidance's, lowered by the
+    rudder limit (K_dwz(u) times it)."""
+    lim = settings.max_yaw_rate
+    if vehicle.yaw.rudder_limit is not None:
+        lim = min(lim, abs(vehicle.yaw.gain_at(speed)) * vehicle.yaw.rudder_limit)
+    return lim
+
+
+def pitch_limit(vehicle: Vehicle, settings: Settings, speed: float) -> float:
+    lim = settings.max_pitch
+    if vehicle.pitch.stern_limit is not None:
+        lim = min(lim, abs(vehicle.pitch.gain_at(speed)) * vehicle.pitch.stern_limit)
+    return lim
+
+
+def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate_hz: float,
+        gravity_mps2: float, current=None, seabed=None, source: str = "mission") -> Flight:
+    """Fly ``route`` from ``start`` (``config.mission.Start``): the commands, the motion and
+    the guidance record. ``current(t, depth) -> (north, east)`` m/s or None; ``seabed`` a
+    ``sensors.seabed.SeabedModel`` (altitude legs) or None."""
+    n_per = max(1, int(round(rate_hz / settings.autopilot_rate)))
+    h = n_per / rate_hz
+    lmap = LocalMap(start.lat, start.lon)
+    sn, se = lmap.scales
+    surge_d = Dynamics(vehicle.surge.zeta, vehicle.surge.omega_n)
+    yaw_d = Dynamics(vehicle.yaw.zeta, vehicle.yaw.omega_n)
+    pitch_d = Dynamics(vehicle.pitch.zeta, vehicle.pitch.omega_n)
+    turn_d = Dynamics(vehicle.roll.zeta, vehicle.roll.omega_n)
+    rec_d = Dynamics(vehicle.roll.recovery_xi, vehicle.roll.recovery_wn)
+    s_u, s_r, s_th = Step.of(surge_d, h), Step.of(yaw_d, h), Step.of(pitch_d, h)
+    s_turn, s_rec = Step.of(turn_d, h), Step.of(rec_d, h)
+    y_sig, y_wn2, y_c, y_s, y_ch, y_sh = s_r.sigma, s_r.wn2, s_r.c, s_r.s, s_r.c_half, s_r.s_half
+    half = 0.5 * h
+    k_v, k_w, trim = vehicle.yaw.sway, vehicle.pitch.heave, vehicle.roll.trim
+    zeta5, wn5 = vehicle.pitch.zeta, vehicle.pitch.omega_n
+    g = gravity_mps2
+    steady_current = None
+    if current is None:
+        steady_current = (0.0, 0.0)
+    elif isinstance(current, tuple):
+        steady_current = current
+    t_max = settings.max_duration
+    if t_max is None:
+        t_est, pn, pe = 0.0, 0.0, 0.0
+        for w in route:
+            t_est += math.hypot(w.north - pn, w.east - pe) / w.speed + w.loiter
+            pn, pe = w.north, w.east
+        t_max = 3.0 * t_est + 600.0 + abs(start.depth - (route[-1].depth or 0.0)) * 20.0
+
+    # state
+    u, du = start.speed, 0.0
+    r, dr = 0.0, 0.0
+    phi, dphi = start.roll, 0.0
+    th, dth = start.pitch, 0.0
+    psi_int = 0.0
+    psi0 = start.heading
+    lat, lon, depth = start.lat, start.lon, start.depth
+    # outputs per tick (segment starts)
+    rows: list[tuple] = []     # per command segment: COLUMNS
+    ticks: list[tuple] = []    # per tick: TICK_COLUMNS
+    limits: dict[float, tuple[float, float]] = {}   # speed -> (yaw-rate limit, pitch limit)
+
+    def limits_at(speed: float) -> tuple[float, float]:
+        if speed not in limits:
+            limits[speed] = (yaw_rate_limit(vehicle, settings, speed),
+                             pitch_limit(vehicle, settings, speed))
+        return limits[speed]
+    closest = [math.inf] * len(route)   # lists: numpy scalars are slow in the loop
+    reached = [False] * len(route)
+    i_wp = 0
+    p_n, p_e, p_z = 0.0, 0.0, start.depth     # the leg's start point and depth
+    y_int = 0.0
+    z_r, dz_r = start.depth, 0.0
+    loiter_left = -1.0
+    last = None
+    leg_i = -1
+    leg = alpha = ca = sa = ahead = 0.0
+    k = 0
+    t = 0.0
+    done = False
+    while not done:
+        t = k * h
+        if t > t_max:
+            w = route[i_wp]
+            raise ConfigError(f"{source}: {w.source}: not reached after {t_max:g} s of flight "
+                              f"(closest {closest[i_wp]:.1f} m; acceptance radius "
+                              f"{w.acceptance_radius:g} m); expected a waypoint the vehicle can reach")
+        # --- what the autopilot sees
+        n = (lat - lmap.lat0) * sn
+        e = (lon - lmap.lon0) * se
+        psi = psi0 + psi_int
+        cth, sth, cps, sps = math.cos(th), math.sin(th), math.cos(psi), math.sin(psi)
+        if steady_current is not None:
+            cn, ce = steady_current
+        else:
+            cn, ce = current(t, depth)
+        vd = -u * sth + (k_w * u * th * cth * math.cos(phi) if k_w else 0.0)
+        # --- leg geometry and waypoint switching
+        wp = route[i_wp]
+        if leg_i != i_wp:   # a new leg: its geometry and wheel-over distance, once
+            leg_i = i_wp
+            leg = math.hypot(wp.north - p_n, wp.east - p_e)
+            ahead = -1.0
+            if leg > 1e-9:
+                alpha = math.atan2(wp.east - p_e, wp.north - p_n)
+                ca, sa = math.cos(alpha), math.sin(alpha)
+                ahead = _wheel_over(route, i_wp, alpha, limits_at)
+        if leg <= 1e-9:
+            alpha = psi
+            ca, sa = math.cos(alpha), math.sin(alpha)
+        s_along = (n - p_n) * ca + (e - p_e) * sa
+        y_e = -(n - p_n) * sa + (e - p_e) * ca
+        dist = math.hypot(wp.north - n, wp.east - e)
+        if dist < closest[i_wp]:
+            closest[i_wp] = dist
+        if i_wp > 0:   # the turn past a waypoint comes closest after the switch
+            prev = route[i_wp - 1]
+            d_prev = math.hypot(prev.north - n, prev.east - e)
+            if d_prev < closest[i_wp - 1]:
+                closest[i_wp - 1] = d_prev
+                if d_prev <= prev.acceptance_radius:
+                    reached[i_wp - 1] = True
+        switch = False
+        if loiter_left > 0.0:
+            loiter_left -= h
+            if loiter_left <= 0.0:
+                switch = True
+        elif dist <= wp.acceptance_radius:
+            reached[i_wp] = True
+            if wp.loiter > 0.0:
+                loiter_left = wp.loiter
+            else:
+                switch = True
+        elif s_along >= leg:
+            switch = True
+        elif ahead >= 0.0 and leg - s_along <= ahead:
+            switch = True
+        if switch:
+            p_n, p_e = wp.north, wp.east
+            p_z = wp.depth if wp.depth is not None else depth
+            y_int = 0.0
+            loiter_left = -1.0
+            i_wp += 1
+            if i_wp >= len(route):
+                done = True
+                i_wp = len(route) - 1
+                break
+            continue   # decide again on the new leg, same tick
+        # --- commands
+        speed_c = wp.speed
+        r_lim, th_lim = limits_at(speed_c)
+        uw = u * cth
+        if loiter_left > 0.0:
+            psi_d = psi   # circling to starboard at the yaw-rate limit
+            r_c = r_lim
+        else:
+            chi_d = law.los_course(alpha, y_e, y_int, settings.lookahead, settings.integral_gain)
+            psi_d = law.crab(chi_d, cn, ce, uw) if settings.current_feedforward else chi_d
+            r_c = law.yaw_rate_command(psi_d, psi, r_lim)
+            if abs(y_e) < law.INTEGRAL_BAND * settings.lookahead:   # no wind-up in turns
+                y_int += h * law.ilos_rate(y_e, y_int, settings.lookahead, settings.integral_gain)
+        # depth target and its rate
+        if wp.altitude is not None:
+            vn_g, ve_g = uw * cps + cn, uw * sps + ce
+            lat_a, lon_a = lmap.to_latlon(n + vn_g, e + ve_g)
+            floor = float(seabed.depth_at(lat, lon))
+            floor_ahead = float(seabed.depth_at(lat_a, lon_a))
+            z_t, dz_t = floor - wp.altitude, floor_ahead - floor
+            if not math.isfinite(z_t):
+                raise ConfigError(f"{source}: {wp.source}: no seabed under the vehicle at "
+                                  f"{n:.0f} m north, {e:.0f} m east (altitude leg)")
+        elif wp.depth is None:   # unreachable: expand gives a depth or an altitude
+            raise AssertionError(wp.source)
+        elif wp.glide and leg > 1e-9:
+            frac = min(max(s_along / leg, 0.0), 1.0)
+            z_t = p_z + frac * (wp.depth - p_z)
+            dz_t = (wp.depth - p_z) / leg * uw * math.cos(law.wrap(psi - alpha)) if 0 < frac < 1 else 0.0
+        else:
+            z_t, dz_t = wp.depth, 0.0
+        w_max = law.DIVE_RATE_MARGIN * max(u, 0.0) * math.sin(th_lim)
+        # second-order reference (critically damped at REFERENCE_GAIN), its rate within w_max
+        wr = law.REFERENCE_GAIN
+        ddz_r = wr * wr * (z_t - z_r) + 2.0 * wr * (dz_t - dz_r)
+        ez, dez = depth - z_r, vd - dz_r
+        ddz = -du * sth - u * cth * dth - ddz_r
+        th_c = law.pitch_command(ez, dez, ddz, u, th, dth, zeta5, wn5, th_lim)
+        z_r += h * dz_r + 0.5 * h * h * ddz_r
+        dz_r = law.clip(dz_r + h * ddz_r, w_max)
+        ticks.append((t, i_wp, y_e, s_along, psi_d, z_t))
+        # --- the tick's command (a new segment only when it changes)
+        turning = r_c != 0.0
+        roll_trim = trim * speed_c * speed_c
+        roll_c = math.atan(r_c * speed_c / g) + roll_trim
+        cmd = (speed_c, r_c, th_c)
+        if cmd != last:
+            last = cmd
+            rows.append((t, speed_c, r_c, th_c, roll_c, roll_trim, turning, u, du, r, dr, phi,
+                         dphi, th, dth, psi_int))
+        # --- advance the channels over the tick (exact), position by Simpson
+        s_phi = s_turn if turning else s_rec
+        if du == 0.0 and u == speed_c:   # settled exactly: the closed form is the constant
+            u_m = u1 = u
+            du1 = 0.0
+        else:
+            u_m, _ = s_u.middle(u, du, speed_c)
+            u1, du1, _ = s_u.advance(u, du, speed_c)
+        if dth == 0.0 and th == th_c:
+            th_m = th1 = th
+            dth1 = 0.0
+        else:
+            th_m, _ = s_th.middle(th, dth, th_c)
+            th1, dth1, _ = s_th.advance(th, dth, th_c)
+        # yaw rate and heading: Step.middle/half_integral/advance of s_r, inlined (hot loop)
+        er = r - r_c
+        ar = y_sig * er + dr
+        br = y_wn2 * er + y_sig * dr
+        er_m, dr_m = y_ch * er + y_sh * ar, y_ch * dr - y_sh * br
+        r_m = r_c + er_m
+        psi_m = psi + r_c * half - (2.0 * y_sig * (er_m - er) + (dr_m - dr)) / y_wn2
+        er1, dr1 = y_c * er + y_s * ar, y_c * dr - y_s * br
+        r1 = r_c + er1
+        dpsi = r_c * h - (2.0 * y_sig * (er1 - er) + (dr1 - dr)) / y_wn2
+        if k_v or k_w:
+            phi_m, _ = s_phi.middle(phi, dphi, roll_c)
+            phi1, dphi1, _ = s_phi.advance(phi, dphi, roll_c)
+            v0 = _vel(u, r, phi, th, psi, k_v, k_w)
+            vm = _vel(u_m, r_m, phi_m, th_m, psi_m, k_v, k_w)
+            v1 = _vel(u1, r1, phi1, th1, psi + dpsi, k_v, k_w)
+        else:
+            phi1, dphi1, _ = s_phi.advance(phi, dphi, roll_c)
+            v0 = (u * cth * cps, u * cth * sps, -u * sth)
+            cm = math.cos(th_m)
+            vm = (u_m * cm * math.cos(psi_m), u_m * cm * math.sin(psi_m), -u_m * math.sin(th_m))
+            c1 = math.cos(th1)
+            p1 = psi + dpsi
+            v1 = (u1 * c1 * math.cos(p1), u1 * c1 * math.sin(p1), -u1 * math.sin(th1))
+        in_n = h / 6.0 * (v0[0] + 4.0 * vm[0] + v1[0])
+        in_e = h / 6.0 * (v0[1] + 4.0 * vm[1] + v1[1])
+        in_d = h / 6.0 * (v0[2] + 4.0 * vm[2] + v1[2])
+        if steady_current is not None:
+            in_n += cn * h
+            in_e += ce * h
+        else:
+            cnm, cem = current(t + 0.5 * h, depth + 0.5 * in_d)
+            cn1, ce1 = current(t + h, depth + in_d)
+            in_n += h / 6.0 * (cn + 4.0 * cnm + cn1)
+            in_e += h / 6.0 * (ce + 4.0 * cem + ce1)
+        h_mid = -(depth + 0.5 * in_d)
+        # radii at the mid-point (from the origin's R_M: off by 1e-5 of 1e-8 rad, below rounding)
+        lat_mid = lat + 0.5 * in_n / (sn + h_mid)
+        r_m_, r_n_ = _radii(lat_mid)
+        lat_new = lat + in_n / (r_m_ + h_mid)
+        lon += in_e / ((r_n_ + h_mid) * math.cos(lat_mid))
+        lat = lat_new
+        depth += in_d
+        u, du, r, dr, phi, dphi, th, dth = u1, du1, r1, dr1, phi1, dphi1, th1, dth1
+        psi_int += dpsi
+        k += 1
+    end = t
+    if not rows or end <= 0.0:
+        raise ConfigError(f"{source}: the route ends where it starts (every waypoint is within "
+                          "its acceptance radius of the start); expected a route to fly")
+    cols = dict(zip(COLUMNS, (list(c) for c in zip(*rows, strict=True)), strict=True))
+    rec = dict(zip(TICK_COLUMNS, (list(c) for c in zip(*ticks, strict=True)), strict=True))
+    return _assemble(cols, rec, np.array(closest), np.array(reached, bool), route, end, h, vehicle, start,
+                     (surge_d, yaw_d, pitch_d, turn_d, rec_d))
+
+
+def _wheel_over(route: list[Waypoint], i: int, alpha: float, limits_at) -> float:
+    """Distance before waypoint ``i`` where the turn onto the next leg starts (module
+    docstring), or -1 where the vehicle turns at the waypoint itself."""
+    if i + 1 >= len(route):
+        return -1.0
+    wp, nxt = route[i], route[i + 1]
+    dn, de = nxt.north - wp.north, nxt.east - wp.east
+    if math.hypot(dn, de) <= 1e-9:
+        return -1.0
+    turn = abs(law.wrap(math.atan2(de, dn) - alpha))
+    if turn >= math.radians(150.0):
+        return -1.0
+    radius = wp.speed / limits_at(nxt.speed)[0]
+    miss = radius * (1.0 / math.cos(0.5 * turn) - 1.0)
+    if miss > 0.8 * wp.acceptance_radius:
+        return -1.0
+    return radius * math.tan(0.5 * turn) + wp.speed * YAW_LAG_S
+
+
+def _radii(lat: float) -> tuple[float, float]:
+    """``earth.radii`` for one float (R_M, R_N), without numpy's per-call cost."""
+    s = math.sin(lat)
+    w = 1.0 - earth.E2 * s * s
+    r_n = earth.A_M / math.sqrt(w)
+    return r_n * (1.0 - earth.E2) / w, r_n
+
+
+def _vel(u, r, phi, th, psi, k_v, k_w):
+    """V^n = C_b^n [u, k_v u r, k_w u theta] through the water."""
+    v, w = k_v * u * r, k_w * u * th
+    cr, sr, cp, sp, ch, sh = (math.cos(phi), math.sin(phi), math.cos(th), math.sin(th),
+                              math.cos(psi), math.sin(psi))
+    return (cp * ch * u + (sr * sp * ch - cr * sh) * v + (cr * sp * ch + sr * sh) * w,
+            cp * sh * u + (sr * sp * sh + cr * ch) * v + (cr * sp * sh - sr * ch) * w,
+            -sp * u + sr * cp * v + cr * cp * w)
+
+
+def _assemble(cols, rec, closest, reached, route, end, h, vehicle, start, dyn) -> Flight:
+    surge_d, yaw_d, pitch_d, turn_d, rec_d = dyn
+    t = np.asarray(cols["t"])
+    speed = np.asarray(cols["speed"])
+    yaw_rate = np.asarray(cols["yaw_rate"])
+    pitch = np.asarray(cols["pitch"])
+    turning = np.asarray(cols["turning"], bool)
+    duration = np.diff(np.append(t, end))
+    k_y = np.array([vehicle.yaw.gain_at(s) for s in speed]) if vehicle.yaw.gain_speed_exponent \
+        else np.full(len(t), vehicle.yaw.gain)
+    k_p = np.array([vehicle.pitch.gain_at(s) for s in speed]) if vehicle.pitch.gain_speed_exponent \
+        else np.full(len(t), vehicle.pitch.gain)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rudder = np.where(k_y != 0, yaw_rate / np.where(k_y != 0, k_y, 1.0), 0.0)
+        stern = np.where(k_p != 0, pitch / np.where(k_p != 0, k_p, 1.0), 0.0)
+    table = CommandTable(t=t, duration=duration, speed=speed, rudder=rudder, stern=stern,
+                         yaw_rate=yaw_rate, pitch=pitch, roll=np.asarray(cols["roll"]),
+                         roll_trim=np.asarray(cols["trim"]), turning=turning)
+    zeros = np.zeros(len(t))
+
+    channels = {
+        "surge": TickChannel(t, speed, [surge_d], zeros, cols["u"], cols["du"], zeros),
+        "yaw": TickChannel(t, yaw_rate, [yaw_d], zeros, cols["r"], cols["dr"], cols["psi"]),
+        "roll": TickChannel(t, table.roll, [turn_d, rec_d], (~turning).astype(int), cols["phi"],
+                            cols["dphi"], zeros),
+        "pitch": TickChannel(t, pitch, [pitch_d], zeros, cols["th"], cols["dth"], zeros),
+    }
+    motion = GuidedMotion(table, channels, start.heading, vehicle.yaw.sway, vehicle.pitch.heave)
+    record = Record(np.asarray(rec["t"]), np.asarray(rec["wp"], np.int64), np.asarray(rec["xte"]),
+                    np.asarray(rec["ate"]), np.asarray(rec["psi_d"]), np.asarray(rec["z_d"]),
+                    closest, reached)
+    return Flight(table, motion, record, route, h)
