@@ -4,11 +4,12 @@ Table 3 hour at 100 Hz (WGS84 gravity, as pyins's own Earth model has), the pape
 DVL's body-frame velocity at 5 Hz and USBL position fixes every 10 s
 (``benchmarks/navigate/pyins-compare.yaml``). Both filters get the same IMU increments, the
 same measurement values at the same times of validity, the same initial state (the truth's)
-and the same priors; each is timed on the filter alone (best of ``--repeat``), and its
-horizontal error against the truth is printed.
+and the same priors; each is timed on the filter alone (best of ``--repeat``) over the first
+``--seconds`` of the hour (pyins steps its increments one pandas row at a time, so the whole
+hour takes it tens of minutes), and its horizontal error against the truth is printed.
 
     pip install 'uuvgen[bench]'     # python-ins (pyins) and its numba; make bench does it
-    python benchmarks/bench_navigate_pyins.py [--repeat 2]
+    python benchmarks/bench_navigate_pyins.py [--repeat 2] [--seconds 600]
 """
 
 from __future__ import annotations
@@ -89,9 +90,18 @@ def run_pyins(traj, aiding, inputs):
     return wall, cpu, horizontal_error(tr["lat"].to_numpy() / deg, tr["lon"].to_numpy() / deg, nav)
 
 
+def _cut(group: dict, t1: float) -> dict:
+    """An /aiding group's rows stamped at or before t1."""
+    keep = np.asarray(group["t"]) <= t1 + 1e-9
+    n = len(keep)
+    return {k: (v[keep] if isinstance(v, np.ndarray) and len(v) == n and v.ndim >= 1 else v)
+            for k, v in group.items()}
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--seconds", type=float, default=600.0)
     args = ap.parse_args()
     try:
         import pyins  # noqa: F401
@@ -105,7 +115,8 @@ def main() -> int:
 
     with tempfile.TemporaryDirectory() as d:
         run = make_run(Path(d))
-        traj, aiding = read_trajectory(run), read_aiding(run)
+        traj = read_trajectory(run).window(None, args.seconds)
+        aiding = {name: _cut(g, args.seconds) for name, g in read_aiding(run).items()}
         inputs = filter_inputs(traj, aiding, None, str(run))
         ours = []
         for _ in range(args.repeat):
@@ -116,7 +127,8 @@ def main() -> int:
         theirs = [run_pyins(traj, aiding, inputs) for _ in range(args.repeat)]
     wo, co = min(o[0] for o in ours), min(o[1] for o in ours)
     wp, cp = min(t[0] for t in theirs), min(t[1] for t in theirs)
-    print(f"Table 3 hour at 100 Hz, DVL 5 Hz + USBL 0.1 Hz ({r.report['epochs']} epochs):")
+    print(f"Table 3 mission, first {args.seconds:g} s at 100 Hz, DVL 5 Hz + USBL 0.1 Hz "
+          f"({r.report['epochs']} epochs):")
     print(f"  uuvgen navigate  {wo:7.2f} s wall, {co:7.2f} s CPU; horizontal error max "
           f"{err_ours:.2f} m")
     print(f"  pyins feedback   {wp:7.2f} s wall, {cp:7.2f} s CPU; horizontal error max "

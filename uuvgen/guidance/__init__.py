@@ -33,10 +33,8 @@ def current_function(mission):
     function of (t, depth), or None without a current."""
     if mission.current is None:
         return None
-    try:
-        from uuvgen.nav.current import from_mission  # type: ignore[import-not-found]
-    except ImportError:
-        return tuple(float(x) for x in mission.current.n_e)
+    from uuvgen.nav.current import from_mission
+
     field = from_mission(mission)
     if field is None:
         return None
