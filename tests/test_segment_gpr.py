@@ -57,24 +57,72 @@ def test_batched_gpr_matches_sklearn_to_1e9(dt, window, horizon, length, noise, 
         np.testing.assert_allclose(std, s_ref, rtol=0, atol=1e-9)
 
 
+def _constant_mean_gp(x_train, x_pred, y, sf2, length, sn2):
+    """Rasmussen & Williams Eq. 2.42 (h(x) = 1, flat prior on the mean), written out with
+    dense solves: predictive mean and observation standard deviation."""
+    d = np.subtract.outer(x_train, x_train)
+    k = sf2 * np.exp(-0.5 * (d / length) ** 2) + sn2 * np.eye(len(x_train))
+    ks = sf2 * np.exp(-0.5 * (np.subtract.outer(x_pred, x_train) / length) ** 2)
+    ones = np.ones(len(x_train))
+    k_inv_y, k_inv_1 = np.linalg.solve(k, y), np.linalg.solve(k, ones)
+    beta = (ones @ k_inv_y) / (ones @ k_inv_1)
+    mean = beta + ks @ np.linalg.solve(k, y - beta)
+    r = 1.0 - ks @ k_inv_1
+    var = sf2 + sn2 - np.einsum("ij,ji->i", ks, np.linalg.solve(k, ks.T)) + r ** 2 / (ones @ k_inv_1)
+    return mean, np.sqrt(var)
+
+
 def test_outside_fraction_is_the_per_window_rule():
-    """The chunked, strided computation equals the rule applied window by window."""
+    """The chunked, strided computation equals the rule applied window by window, each
+    window's GP with its own constant mean (the default) or with mean zero."""
     from scipy.stats import norm
 
     s = make_trial(TABLE3[:4], rate_hz=1.0, seed=1)
     v = s.trajectory.nav.vel_b[:, 0]
     z = (v - v.mean()) / v.std()
     w, p = 30, 10
-    frac = outside_fraction(z, 1.0, window=w, horizon=p, signal_var=1.0, length_scale=80.0,
-                            noise_var=0.15 ** 2, confidence=0.92)
-    assert len(frac) == len(z) - w - p + 1
-    x_train, x_pred = np.arange(w), w + np.arange(p)
+    x_train, x_pred = np.arange(w, dtype=float), w + np.arange(p, dtype=float)
     zc = norm.ppf(0.96)
-    for i in (0, 77, 101, 250, len(frac) - 1):
-        m, sd = predictive_stats(x_train, x_pred, z[i:i + w], signal_var=1.0,
-                                 length_scale=80.0, noise_var=0.15 ** 2)
-        expect = np.mean(np.abs(z[i + w:i + w + p] - m[0]) > zc * sd)
-        assert frac[i] == pytest.approx(expect)
+    for constant_mean in (True, False):
+        frac = outside_fraction(z, 1.0, window=w, horizon=p, signal_var=1.0,
+                                length_scale=80.0, noise_var=0.15 ** 2, confidence=0.92,
+                                constant_mean=constant_mean)
+        assert len(frac) == len(z) - w - p + 1
+        for i in (0, 77, 101, 250, len(frac) - 1):
+            if constant_mean:
+                m, sd = _constant_mean_gp(x_train, x_pred, z[i:i + w], 1.0, 80.0, 0.15 ** 2)
+            else:
+                m, sd = predictive_stats(x_train, x_pred, z[i:i + w], signal_var=1.0,
+                                         length_scale=80.0, noise_var=0.15 ** 2)
+                m = m[0]
+            expect = np.mean(np.abs(z[i + w:i + w + p] - m) > zc * sd)
+            assert frac[i] == pytest.approx(expect)
+
+
+def test_constant_mean_is_the_limit_of_a_large_constant_kernel():
+    """The flat-prior constant mean equals scikit-learn's GP with a ConstantKernel(c) added,
+    as c grows (to O(1/c)); and a window at any level is predicted at that level."""
+    from sklearn.gaussian_process import GaussianProcessRegressor
+    from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+
+    rng = np.random.default_rng(4)
+    x_train, x_pred = np.arange(30.0), 30.0 + np.arange(10.0)
+    y = 3.0 + 0.2 * np.sin(x_train / 9.0) + rng.normal(0, 0.05, 30)
+    mean, std = predictive_stats(x_train, x_pred, y, signal_var=1.0, length_scale=20.0,
+                                 noise_var=0.05 ** 2, constant_mean=True)
+    kernel = (ConstantKernel(1.0, "fixed") * RBF(20.0, "fixed") + ConstantKernel(1e6, "fixed")
+              + WhiteKernel(0.05 ** 2, "fixed"))
+    gp = GaussianProcessRegressor(kernel=kernel, optimizer=None).fit(x_train[:, None], y)
+    m_ref, s_ref = gp.predict(x_pred[:, None], return_std=True)
+    np.testing.assert_allclose(mean[0], m_ref, atol=1e-5)
+    np.testing.assert_allclose(std, s_ref, atol=1e-5)
+    # a constant window is predicted exactly, at whatever level (no pull towards zero)
+    flat, _ = predictive_stats(x_train, x_pred, np.full(30, 7.5), signal_var=1.0,
+                               length_scale=80.0, noise_var=0.01, constant_mean=True)
+    np.testing.assert_allclose(flat, 7.5, rtol=0, atol=1e-9)
+    zero_mean, _ = predictive_stats(x_train, x_pred, np.full(30, 7.5), signal_var=1.0,
+                                    length_scale=80.0, noise_var=0.01)
+    assert np.all(zero_mean < 7.5 - 1e-3)
 
 
 def test_screening_removes_the_latter_of_close_points():

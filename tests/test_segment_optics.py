@@ -254,7 +254,7 @@ def _short_trial(duration, rate=1.0):
 
 
 def test_bad_input_is_refused_with_one_clear_error():
-    with pytest.raises(InputError, match="needs at least 40 s") as e:
+    with pytest.raises(InputError, match="needs at least 70 s") as e:
         TrialSegmenter().fit(_short_trial(30.0))
     assert e.value.exit_code == 2
     traj = _short_trial(300.0)

@@ -226,7 +226,7 @@ def test_cli_writes_artefact_plan_plot_and_json(trial_file):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["short.h5", "--json"], "needs at least 40 s"),
+    (["short.h5", "--json"], "needs at least 70 s"),
     (["trial.h5", "--json", "--from", "100", "--to", "5000"], "outside the trial"),
     (["trial.h5", "--json", "--from", "1 h", "--to", "10 min"], "is empty"),
     (["trial.h5"], "nothing to write"),

@@ -94,13 +94,14 @@ def register(app: typer.Typer) -> None:
                               "(norm of NED velocity)."),
         yaw_source: str = O("auto", "--yaw-source", help="auto, rate (body rates) or heading "
                             "(derivative of heading)."),
-        gpr_window: str = O("30", "--gpr-window", help="GPR sliding window, s."),
+        gpr_window: str = O("60", "--gpr-window", help="GPR sliding window, s."),
         gpr_predict: str = O("10", "--gpr-predict", help="GPR prediction window, s."),
         gpr_length: str = O("80", "--gpr-length-scale", help="Kernel length scale l, s (Eq. 35)."),
         gpr_signal: float = O(1.0, "--gpr-signal-var", help="Kernel signal variance sf^2 of the "
                               "normalised speed (Eq. 35)."),
-        gpr_noise: float = O(0.15, "--gpr-noise", help="Kernel noise sn of the normalised speed "
-                             "(sn^2 in Eq. 35)."),
+        gpr_noise: float | None = O(None, "--gpr-noise", help="Kernel noise sn of the "
+                                    "normalised speed (sn^2 in Eq. 35); default: estimated "
+                                    "from the log (its white noise, at least 0.015 m/s)."),
         confidence: float = O(0.92, "--confidence", help="Confidence interval (paper: 0.92)."),
         outside: float = O(0.5, "--outside-fraction", help="Share of the prediction window "
                            "outside the interval that makes a change point (paper: 0.5)."),

@@ -5,9 +5,20 @@ The paper's procedure, and what this module does for each step:
 1. *Normalise the speed, configure a fixed sliding window and a prediction window.*
    ``z = (v - mean v) / max(std v, norm_floor)`` over the analysed window. The floor keeps
    a trial at one steady speed from having its noise blown up to unit variance.
+   The windows are in seconds; a log too coarse to put ``min_samples`` (10) samples in
+   the prediction window has the windows and the length scale stretched by one factor.
 2. *GPR on the sliding window, squared-exponential kernel with fixed hyperparameters*
    (Eq. 35): ``k(x_i, x_j) = sf2 exp(-(x_i - x_j)^2 / (2 l^2)) + sn2 delta_ij`` with the
    input ``x`` the time in seconds, so one set of defaults serves 1 Hz and 10 Hz logs.
+   Each window's GP has its own unknown constant mean (Rasmussen & Williams Eq. 2.42),
+   so a window is predicted from its own level, not pulled towards the trial's mean.
+   *The noise ``sn`` is the log's own* (beyond the paper, which fixes it): the robust
+   white-noise estimate of the speed (MAD of its second differences, which cancel the
+   signal's level and trend; steps touch too few of them to move the median), combined
+   in quadrature with a floor of 0.015 m/s for a noise-free log, in m/s, then
+   normalised. A clean simulated log gets the floor (steps of about 0.04 m/s and more are
+   resolved), a noisy field log its noise (no change point from noise alone).
+   ``noise_std`` overrides the estimate (normalised units, as before).
 3. *A point is a change point when more than 50 % of the prediction window falls outside
    the 92 % confidence interval.* The interval is for an observation (latent variance
    plus noise ``sn2``, as scikit-learn's ``predict(return_std=True)`` gives with a
@@ -53,13 +64,22 @@ def se_kernel(xa: np.ndarray, xb: np.ndarray, signal_var: float, length_scale: f
 
 
 def predictive_operator(x_train: np.ndarray, x_pred: np.ndarray, *, signal_var: float,
-                        length_scale: float, noise_var: float, alpha: float = 0.0):
+                        length_scale: float, noise_var: float, alpha: float = 0.0,
+                        constant_mean: bool = False):
     """The shared GP posterior operator: ``(A, var)`` with mean = ``A @ y`` for any window.
 
     ``A = K*(x_pred, x_train) (K(x_train, x_train) + (noise_var + alpha) I)^-1`` from one
     Cholesky factorisation; ``var`` is the predictive variance of an observation at
     ``x_pred`` (signal + noise - explained), the same for every window. ``alpha`` is extra
     diagonal jitter on the training matrix only (scikit-learn's ``alpha``).
+
+    ``constant_mean=True``: the GP has an unknown constant mean ``b`` with a flat prior
+    (Rasmussen & Williams 2006, Sec. 2.7, Eq. 2.42, with ``h(x) = 1``): ``b`` is the
+    generalised least-squares mean of the window, ``b = 1' K^-1 y / 1' K^-1 1``, the
+    prediction ``K* K^-1 (y - b) + b`` (still linear in ``y``, so ``A`` absorbs it) and the
+    variance gains ``R^2 / (1' K^-1 1)`` with ``R = 1 - K* K^-1 1``. The prediction then
+    does not shrink towards zero (the trial's mean): a window far from the mean is
+    predicted as well as one at it.
     """
     x_train = np.asarray(x_train, float)
     x_pred = np.asarray(x_pred, float)
@@ -69,31 +89,43 @@ def predictive_operator(x_train: np.ndarray, x_pred: np.ndarray, *, signal_var: 
     factor = cho_factor(k, lower=True, check_finite=False)
     a = cho_solve(factor, k_star.T, check_finite=False).T  # (P, W) = K* K^-1
     var = signal_var + noise_var - np.einsum("ij,ij->i", a, k_star)
+    if constant_mean:
+        ones = np.ones(len(x_train))
+        k_inv_1 = cho_solve(factor, ones, check_finite=False)
+        total = float(ones @ k_inv_1)
+        r = 1.0 - a @ ones
+        a = a + np.outer(r, k_inv_1 / total)
+        var = var + r * r / total
     return a, np.maximum(var, 0.0)
 
 
 def predictive_stats(x_train: np.ndarray, x_pred: np.ndarray, y_windows: np.ndarray, *,
                      signal_var: float, length_scale: float, noise_var: float,
-                     alpha: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+                     alpha: float = 0.0, constant_mean: bool = False
+                     ) -> tuple[np.ndarray, np.ndarray]:
     """Predictive mean (n, P) and standard deviation (P,) for many windows at once.
 
     ``y_windows`` (n, W) holds the training targets of ``n`` windows that share the inputs
-    ``x_train``; all are predicted at ``x_pred``. Equal (to rounding) to fitting
-    ``GaussianProcessRegressor(ConstantKernel(sf2, "fixed") * RBF(l, "fixed")
-    + WhiteKernel(sn2, "fixed"), optimizer=None, normalize_y=False, alpha=alpha)`` to each
-    window and calling ``predict(x_pred, return_std=True)``.
+    ``x_train``; all are predicted at ``x_pred``. With ``constant_mean=False``, equal (to
+    rounding) to fitting ``GaussianProcessRegressor(ConstantKernel(sf2, "fixed") *
+    RBF(l, "fixed") + WhiteKernel(sn2, "fixed"), optimizer=None, normalize_y=False,
+    alpha=alpha)`` to each window and calling ``predict(x_pred, return_std=True)``; with
+    ``constant_mean=True``, the limit of adding ``ConstantKernel(c)`` as ``c -> inf``.
     """
     a, var = predictive_operator(x_train, x_pred, signal_var=signal_var,
-                                 length_scale=length_scale, noise_var=noise_var, alpha=alpha)
+                                 length_scale=length_scale, noise_var=noise_var, alpha=alpha,
+                                 constant_mean=constant_mean)
     y = np.atleast_2d(np.asarray(y_windows, float))
     return y @ a.T, np.sqrt(var)
 
 
 def outside_fraction(z: np.ndarray, dt: float, *, window: int, horizon: int, signal_var: float,
-                     length_scale: float, noise_var: float, confidence: float) -> np.ndarray:
+                     length_scale: float, noise_var: float, confidence: float,
+                     constant_mean: bool = True) -> np.ndarray:
     """For each window start ``i``: the fraction of ``z[i+window : i+window+horizon]`` that
     falls outside the central ``confidence`` interval of the GP fitted to
-    ``z[i : i+window]``. Length ``len(z) - window - horizon + 1``."""
+    ``z[i : i+window]`` (with its own constant mean unless ``constant_mean=False``).
+    Length ``len(z) - window - horizon + 1``."""
     z = np.ascontiguousarray(z, float)
     n_win = len(z) - window - horizon + 1
     if n_win <= 0:
@@ -101,7 +133,8 @@ def outside_fraction(z: np.ndarray, dt: float, *, window: int, horizon: int, sig
     x_train = np.arange(window) * dt
     x_pred = (window + np.arange(horizon)) * dt
     a, var = predictive_operator(x_train, x_pred, signal_var=signal_var,
-                                 length_scale=length_scale, noise_var=noise_var)
+                                 length_scale=length_scale, noise_var=noise_var,
+                                 constant_mean=constant_mean)
     half_width = ndtri(0.5 + 0.5 * confidence) * np.sqrt(var)  # (P,)
     train = np.lib.stride_tricks.sliding_window_view(z, window)
     pred = np.lib.stride_tricks.sliding_window_view(z[window:], horizon)
@@ -112,6 +145,28 @@ def outside_fraction(z: np.ndarray, dt: float, *, window: int, horizon: int, sig
         mean = train[s:e] @ at
         frac[s:e] = (np.abs(pred[s:e] - mean) > half_width).mean(axis=1)
     return frac
+
+
+def white_noise_std(y: np.ndarray, lag: int = 1) -> float:
+    """Robust standard deviation of the white noise on a piecewise-smooth series ``y``.
+
+    The second differences ``d_i = y[i+2L] - 2 y[i+L] + y[i]`` (lag ``L`` samples) cancel a
+    constant and a linear trend, so a smooth signal leaves them near zero, and white noise
+    of standard deviation ``s`` makes them normal with variance ``6 s^2``. Steps and spikes
+    touch a few of them only, so the median absolute value ignores them:
+    ``s = 1.4826 median |d| / sqrt(6)`` (1.4826 = 1 / Phi^-1(3/4), the MAD of a normal).
+    Samples that are not finite are left out. A lag longer than one sample sees noise
+    correlated over fewer than ``L`` samples too.
+    """
+    y = np.asarray(y, float)
+    lag = max(int(lag), 1)
+    if len(y) < 2 * lag + 1:
+        return 0.0
+    d = y[2 * lag:] - 2.0 * y[lag:-lag] + y[:-2 * lag]
+    d = d[np.isfinite(d)]
+    if len(d) == 0:
+        return 0.0
+    return float(1.482602218505602 * np.median(np.abs(d)) / np.sqrt(6.0))
 
 
 def thin_change_points(points: np.ndarray, min_gap: int) -> np.ndarray:
@@ -146,11 +201,30 @@ class SpeedChangePoints(ParamsMixin):
 
     Parameters (keyword-only; defaults are the paper's where it gives one)
     ----------
-    window_s : sliding (training) window, s. Paper: not given; 30 s.
+    window_s : sliding (training) window, s. Paper: not given; 60 s.
     predict_s : prediction window, s. Paper: not given; 10 s.
     length_scale_s : kernel length scale l, s (Eq. 35). Paper: not given; 80 s.
     signal_var : kernel signal variance sf2 of the normalised speed (Eq. 35); 1.
-    noise_std : kernel noise sn (sn2 = noise_std^2), normalised units (Eq. 35); 0.15.
+    noise_std : kernel noise sn (sn2 = noise_std^2), normalised units (Eq. 35). Default
+        None: estimated from the log (see ``noise_mps_``); a number overrides it.
+    noise_floor : the least speed noise assumed, m/s; 0.015 m/s. The estimate is
+        ``hypot(white_noise_std(speed), noise_floor)``: the log's own white noise, and a
+        floor that stands for what the GP cannot predict in a noise-free log (a turn's
+        drag, a current's projection on the body axis after a rudder switch). Steps
+        smaller than about 2.5 times the noise (0.04 m/s at the floor) are not resolved.
+    noise_lag_s : lag of the second differences of the noise estimate, s; 1 s (one
+        sample at 1 Hz or slower).
+    min_samples : the prediction window holds at least this many samples; 10. A coarser
+        log (fewer than ``min_samples`` samples in ``predict_s``) has its three time
+        constants (``window_s``, ``predict_s``, ``length_scale_s``) stretched by one
+        factor ``min_samples dt / predict_s``, so that "more than half the prediction
+        window outside" is a test on ten samples, not a coin of one or two (an 8-s
+        glider log: 480 s, 80 s, 640 s).
+    resolution_s : the search runs on block means of the speed over this span, s; 1 s. A
+        faster log (10 Hz) is averaged to 1 Hz first: a change on the scale of the 10-s
+        prediction window gains nothing from more samples, while the manoeuvres' speed
+        wander, which is not white noise, would count as ten times the evidence. Change
+        points are the first samples of their blocks (at most 1 s early).
     confidence : confidence interval (paper: 92 %).
     outside_fraction : share of the prediction window outside the interval that makes a
         change point (paper: more than 50 %).
@@ -166,6 +240,13 @@ class SpeedChangePoints(ParamsMixin):
     ------------------
     change_points_ : sample indices of the change points (after screening).
     flagged_ : sample indices flagged before screening.
+    scale_ : the normalising standard deviation, m/s.
+    noise_white_ : the white-noise estimate ``white_noise_std`` of the (block-mean)
+        speed, m/s.
+    noise_mps_ : the kernel noise used, m/s; ``noise_std_`` the same normalised
+        (``noise_mps_ / scale_``).
+    stretch_ : the factor the time constants were stretched by (1 unless coarse).
+    block_ : samples per block mean (1 at 1 Hz or slower, 10 at 10 Hz).
     outside_fraction_ : per sample, the outside fraction of the window whose prediction
         starts there (NaN where no window predicts).
     accel_ : instantaneous (smoothed) acceleration, m/s^2.
@@ -178,8 +259,10 @@ class SpeedChangePoints(ParamsMixin):
         of its pieces (the transient and the constant tail) share.
     """
 
-    def __init__(self, *, window_s: float = 30.0, predict_s: float = 10.0,
-                 length_scale_s: float = 80.0, signal_var: float = 1.0, noise_std: float = 0.15,
+    def __init__(self, *, window_s: float = 60.0, predict_s: float = 10.0,
+                 length_scale_s: float = 80.0, signal_var: float = 1.0,
+                 noise_std: float | None = None, noise_floor: float = 0.015,
+                 noise_lag_s: float = 1.0, min_samples: int = 10, resolution_s: float = 1.0,
                  confidence: float = 0.92, outside_fraction: float = 0.5,
                  min_segment_s: float = 20.0, kappa: float = 0.5, accel_smooth_s: float = 10.0,
                  norm_floor: float = 0.1, split_settling: bool = True,
@@ -189,6 +272,10 @@ class SpeedChangePoints(ParamsMixin):
         self.length_scale_s = length_scale_s
         self.signal_var = signal_var
         self.noise_std = noise_std
+        self.noise_floor = noise_floor
+        self.noise_lag_s = noise_lag_s
+        self.min_samples = min_samples
+        self.resolution_s = resolution_s
         self.confidence = confidence
         self.outside_fraction = outside_fraction
         self.min_segment_s = min_segment_s
@@ -200,10 +287,17 @@ class SpeedChangePoints(ParamsMixin):
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first parameter out of range."""
-        for name in ("window_s", "predict_s", "length_scale_s", "signal_var", "noise_std",
-                     "min_segment_s", "accel_smooth_s", "norm_floor", "min_transient_s"):
+        for name in ("window_s", "predict_s", "length_scale_s", "signal_var",
+                     "min_segment_s", "accel_smooth_s", "norm_floor", "min_transient_s",
+                     "noise_lag_s", "resolution_s"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0 (got {getattr(self, name)})")
+        if self.noise_std is not None and not self.noise_std > 0:
+            raise ValueError(f"noise_std must be > 0 or None (estimated) (got {self.noise_std})")
+        if not self.noise_floor >= 0:
+            raise ValueError(f"noise_floor must be >= 0 m/s (got {self.noise_floor})")
+        if int(self.min_samples) != self.min_samples or not self.min_samples >= 1:
+            raise ValueError(f"min_samples must be an integer >= 1 (got {self.min_samples})")
         if not 0 < self.confidence < 1:
             raise ValueError(f"confidence must be in (0, 1) (got {self.confidence})")
         if not 0 <= self.outside_fraction < 1:
@@ -211,9 +305,25 @@ class SpeedChangePoints(ParamsMixin):
         if not self.kappa >= 0:
             raise ValueError(f"kappa must be >= 0 (got {self.kappa})")
 
+    def stretch(self, dt: float) -> float:
+        """The factor the time constants are stretched by at sample interval ``dt``: 1, or
+        ``min_samples dt / predict_s`` when fewer samples would fill the prediction window."""
+        return max(1.0, int(self.min_samples) * dt / self.predict_s)
+
     def window_samples(self, dt: float) -> tuple[int, int]:
-        """Training and prediction window lengths in samples for sample interval ``dt``."""
-        return max(int(round(self.window_s / dt)), 2), max(int(round(self.predict_s / dt)), 1)
+        """Training and prediction window lengths in samples for sample interval ``dt``
+        (after the stretch of a coarse log)."""
+        f = self.stretch(dt)
+        return (max(int(round(f * self.window_s / dt)), 2),
+                max(int(round(f * self.predict_s / dt)), 1))
+
+    def estimate_noise(self, speed: np.ndarray, dt: float) -> tuple[float, float]:
+        """(white-noise estimate, kernel noise), both in m/s, of the speed series sampled
+        at ``dt``: ``white_noise_std`` at the lag ``noise_lag_s`` and its root sum of
+        squares with ``noise_floor``."""
+        lag = max(int(round(self.noise_lag_s / dt)), 1)
+        white = white_noise_std(speed, lag)
+        return white, float(np.hypot(white, self.noise_floor))
 
     def fit(self, t: np.ndarray, speed: np.ndarray) -> SpeedChangePoints:
         """Detect change points in ``speed`` (m/s) sampled uniformly at times ``t`` (s)."""
@@ -222,25 +332,46 @@ class SpeedChangePoints(ParamsMixin):
         v = np.asarray(speed, float)
         n = len(v)
         dt = float(np.median(np.diff(t))) if n > 1 else 1.0
-        w, p = self.window_samples(dt)
-        if n < w + p:
-            raise ValueError(f"{n} samples are fewer than one window ({w} + {p})")
+        # the search runs on block means of at most resolution_s (1 Hz by default)
+        k = max(int(self.resolution_s / dt + 1e-9), 1)
+        nb = n // k
+        vb = v[:nb * k].reshape(nb, k).mean(axis=1) if k > 1 else v
+        dtb = dt * k
+        w, p = self.window_samples(dtb)
+        if nb < w + p:
+            raise ValueError(f"{n} samples are fewer than one window ({w * k} + {p * k})")
         scale = max(float(np.std(v)), self.norm_floor)
-        z = (v - v.mean()) / scale
-        frac = outside_fraction(z, dt, window=w, horizon=p, signal_var=self.signal_var,
-                                length_scale=self.length_scale_s,
-                                noise_var=self.noise_std ** 2, confidence=self.confidence)
+        self.scale_ = scale
+        self.block_ = k
+        self.stretch_ = self.stretch(dtb)
+        self.noise_white_, noise = self.estimate_noise(vb, dtb)
+        if self.noise_std is not None:
+            noise = float(self.noise_std) * scale
+        self.noise_mps_ = noise
+        self.noise_std_ = noise / scale
+        if not self.noise_std_ > 0:
+            raise ValueError("the speed noise is zero: the log is exactly smooth and "
+                             "noise_floor is 0; give noise_floor > 0 or noise_std")
+        z = (vb - v.mean()) / scale
+        frac = outside_fraction(z, dtb, window=w, horizon=p, signal_var=self.signal_var,
+                                length_scale=self.stretch_ * self.length_scale_s,
+                                noise_var=self.noise_std_ ** 2, confidence=self.confidence)
+        frac_b = np.full(nb, np.nan)
+        frac_b[w:w + len(frac)] = frac
         self.outside_fraction_ = np.full(n, np.nan)
-        self.outside_fraction_[w:w + len(frac)] = frac
-        self.flagged_ = np.flatnonzero(frac > self.outside_fraction) + w
-        min_gap = max(int(round(self.min_segment_s / dt)), 1)
-        flagged = self.flagged_
+        self.outside_fraction_[:nb * k] = np.repeat(frac_b, k)
+        flagged = np.flatnonzero(frac > self.outside_fraction) + w
+        self.flagged_ = flagged * k
+        gap_b = max(int(round(self.min_segment_s / dtb)), 1)
         if len(flagged) and flagged[0] == w:
             # A run of flags from the very first window is a change that began at or before
             # the start of the window (a trial starting from rest): the start is its boundary.
-            run_end = np.flatnonzero(np.r_[np.diff(flagged) >= min_gap, True])[0]
+            # The run ends at the first gap of a prediction window (flags closer than that
+            # see overlapping predictions: one event).
+            run_end = np.flatnonzero(np.r_[np.diff(flagged) >= min(p, gap_b), True])[0]
             flagged = flagged[run_end + 1:]
-        cps = thin_change_points(flagged, min_gap)
+        cps = thin_change_points(flagged, gap_b) * k
+        min_gap = max(int(round(self.min_segment_s / dt)), 1)
         cps = cps[(cps >= min_gap) & (cps <= n - min_gap)]
         self.change_points_ = cps
         self.dt_ = dt

@@ -175,7 +175,8 @@ class TrialSegmenter(ParamsMixin):
                       yaw_source_used="rate" if rate_g is not None else "heading",
                       resampled=self.resampled_, horizontal_threshold_used=hz.threshold_,
                       vertical_threshold_used=vt.threshold_, sigma_a=sp.sigma_a_,
-                      sigma_th=sp.threshold_)
+                      sigma_th=sp.threshold_, speed_noise_used=sp.noise_mps_,
+                      speed_noise_std_used=sp.noise_std_)
         self.segments_ = SegmentSet(
             trial=self.trial_name, window_s=self.window_, speed=self.speed_,
             horizontal=self.horizontal_, vertical=self.vertical_,
