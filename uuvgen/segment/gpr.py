@@ -26,7 +26,9 @@ The paper's procedure, and what this module does for each step:
 4. *Remove the latter of two adjacent change points that are too close.* Applied to the
    ordered list of flagged points as the paper words it (adjacent in that list), so a run
    of consecutive flags collapses onto its earliest point, and kept points are at least
-   ``min_segment_s`` apart.
+   ``min_segment_s`` apart. Beyond the paper: a point whose training window holds the
+   previous change point is that change's echo and is dropped (``drop_echoes``), so
+   change points are at least one training window (60 s) apart.
 5. *Classify each segment by its mean acceleration against sigma_th = kappa sigma_A*
    (Eq. 36, kappa = 0.5); sigma_A is the standard deviation of the instantaneous
    acceleration over the whole analysed window. The instantaneous acceleration is a
@@ -179,6 +181,20 @@ def thin_change_points(points: np.ndarray, min_gap: int) -> np.ndarray:
         return points
     keep = np.r_[True, np.diff(points) >= min_gap]
     return points[keep]
+
+
+def drop_echoes(points: np.ndarray, window: int) -> np.ndarray:
+    """Keep a change point only when the previous kept one lies outside its training
+    window (at least ``window`` samples before it).
+
+    A step inside the training window is fitted by the smooth GP as a slope, so every
+    window that straddles it mispredicts: with noise, that run of flags breaks into pieces
+    that the screening keeps apart. Those later pieces echo the step, not a new change."""
+    kept: list[int] = []
+    for c in np.asarray(points, dtype=np.int64).tolist():
+        if not kept or c - kept[-1] >= window:
+            kept.append(c)
+    return np.asarray(kept, dtype=np.int64)
 
 
 def _odd_samples(seconds: float, dt: float, minimum: int) -> int:
@@ -345,10 +361,11 @@ class SpeedChangePoints(ParamsMixin):
         self.block_ = k
         self.stretch_ = self.stretch(dtb)
         self.noise_white_, noise = self.estimate_noise(vb, dtb)
-        if self.noise_std is not None:
-            noise = float(self.noise_std) * scale
-        self.noise_mps_ = noise
         self.noise_std_ = noise / scale
+        if self.noise_std is not None:
+            self.noise_std_ = float(self.noise_std)
+            noise = self.noise_std_ * scale
+        self.noise_mps_ = noise
         if not self.noise_std_ > 0:
             raise ValueError("the speed noise is zero: the log is exactly smooth and "
                              "noise_floor is 0; give noise_floor > 0 or noise_std")
@@ -370,7 +387,7 @@ class SpeedChangePoints(ParamsMixin):
             # see overlapping predictions: one event).
             run_end = np.flatnonzero(np.r_[np.diff(flagged) >= min(p, gap_b), True])[0]
             flagged = flagged[run_end + 1:]
-        cps = thin_change_points(flagged, gap_b) * k
+        cps = drop_echoes(thin_change_points(flagged, gap_b), w) * k
         min_gap = max(int(round(self.min_segment_s / dt)), 1)
         cps = cps[(cps >= min_gap) & (cps <= n - min_gap)]
         self.change_points_ = cps
