@@ -138,3 +138,59 @@ def test_bad_noise_settings_are_refused():
             SpeedChangePoints(**kw).fit(t, np.ones(len(t)))
     with pytest.raises(ValueError, match="noise is zero"):
         SpeedChangePoints(noise_floor=0.0).fit(t, np.ones(len(t)))
+
+
+# --- the plane thresholds ------------------------------------------------------------------
+PLANE_ROWS = [(600, 0.0), (400, 0.5), (500, 0.0), (300, -0.8), (600, 0.0), (400, 0.4),
+              (500, 0.0)]  # (duration s, heading rate deg/s)
+
+
+def _plane_fits(noise_deg_s: float, **kw):
+    """PlaneSegmenter fits of the heading rate of PLANE_ROWS with white noise (before the
+    segmenter's 5-s smoothing), 1 Hz, six seeds: (precision, recall, label share, model)."""
+    import math
+
+    from uuvgen.segment import PlaneSegmenter
+    from uuvgen.segment.optics import smooth
+
+    starts = np.r_[0, np.cumsum([d for d, _ in PLANE_ROWS])[:-1]]
+    truth = np.radians(np.concatenate([np.full(d, v) for d, v in PLANE_ROWS]))
+    labels = np.where(truth > 0, "turn_starboard", np.where(truth < 0, "turn_port", "straight"))
+    t = np.arange(float(len(truth)))
+    out = []
+    for seed in range(6):
+        rng = np.random.default_rng(seed)
+        f = smooth(truth + np.radians(rng.normal(0.0, noise_deg_s, len(t))), 1.0, 5.0)
+        m = PlaneSegmenter(threshold=math.radians(0.02), **kw).fit(t, f)
+        p, r = precision_recall(t[m.breakpoints_[:-1]], starts[1:], 15.0)
+        pred = np.repeat(m.labels_, np.diff(np.r_[0, m.breakpoints_]))
+        out.append((p, r, float(np.mean(pred == labels)), m))
+    return out
+
+
+@pytest.mark.parametrize("noise", [0.02, 0.2])
+def test_plane_threshold_scales_with_the_feature_noise(noise):
+    """One default serves both: boundaries within 15 s and labels by duration, the
+    threshold 3 noise standard deviations of a window mean when that exceeds the floor."""
+    fits = _plane_fits(noise)
+    assert min(f[0] for f in fits) >= 0.85 and min(f[1] for f in fits) >= 0.9
+    assert min(f[2] for f in fits) >= 0.97
+    for _, _, _, m in fits:
+        assert m.window_noise_ <= m.noise_
+        assert m.threshold_ >= 3.0 * m.window_noise_ - 1e-15
+        assert m.level_ >= m.level_step * m.threshold_ - 1e-15
+    if noise >= 0.2:  # the noise term is what sets the threshold, and it is needed
+        assert all(m.threshold_ == pytest.approx(3.0 * m.window_noise_) for *_, m in fits)
+        floor_only = _plane_fits(noise, noise_kappa=0.0)
+        assert min(f[0] for f in floor_only) < 0.7
+
+
+def test_window_mean_noise_recovers_the_noise_of_a_mean():
+    """White noise sigma averaged over 20-sample windows: sigma / sqrt(20), within 15 %
+    (the MAD of a few hundred window means)."""
+    from uuvgen.segment.optics import window_mean_noise
+
+    rng = np.random.default_rng(2)
+    t = np.arange(20000.0)
+    f = 0.01 * (t > 7000) - 0.02 * (t > 13000) + rng.normal(0.0, 0.004, len(t))
+    assert window_mean_noise(f, 1.0, 20.0) == pytest.approx(0.004 / np.sqrt(20), rel=0.15)

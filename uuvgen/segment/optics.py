@@ -13,10 +13,13 @@ angle in the vertical plane. For one plane, :class:`PlaneSegmenter` does:
    points".
 2. **Features.** Each window (sub-trajectory) is described by the mean of the feature
    over it, scaled by the label threshold. The threshold is
-   ``max(threshold, kappa * std(feature))`` (``threshold_``): a floor in physical units,
-   raised to a fraction of the trial's own spread the way Eq. 36 sets the speed
-   threshold. The RDP tolerance is twice the threshold, never under four times the
-   feature's noise.
+   ``max(threshold, kappa * std(feature), noise_kappa * window_noise)`` (``threshold_``):
+   a floor in physical units, raised to a fraction of the trial's own spread the way
+   Eq. 36 sets the speed threshold, and to three standard deviations of the noise of a
+   window's mean (``window_mean_noise``, measured on the log), so that noise alone labels
+   a straight window a turn in under 0.3 % of windows. The level step (below) is likewise
+   at least three of those standard deviations (``level_``). The RDP tolerance is twice
+   the threshold, never under four times the feature's noise.
 3. **OPTICS** (scikit-learn) on the window features. The clusters are extracted from the
    reachability ordering DBSCAN-style at ``eps`` (in threshold units): windows whose
    features chain within ``eps`` thresholds of each other, through at least
@@ -161,6 +164,23 @@ def feature_noise(f: np.ndarray, dt: float, span_s: float = 30.0) -> float:
     return float(1.4826 * np.median(np.abs(r - np.median(r))))
 
 
+def window_mean_noise(f: np.ndarray, dt: float, window_s: float) -> float:
+    """Robust standard deviation of the noise of the mean feature over a window of
+    ``window_s``: the feature averaged over consecutive windows of ``window_s``, and the
+    white-noise estimate of that series (``uuvgen.segment.gpr.white_noise_std``: the MAD of
+    its second differences, which cancel the level and trend of the motion; a turn's start
+    and end touch a few of them only). The windows' averaging and the noise's correlation
+    are measured, not assumed. Fewer than eight windows: ``feature_noise``."""
+    from uuvgen.segment.gpr import white_noise_std
+
+    f = np.asarray(f, float)
+    k = max(int(round(window_s / dt)), 1)
+    m = len(f) // k
+    if m < 8:
+        return feature_noise(f, dt)
+    return white_noise_std(f[:m * k].reshape(m, k).mean(axis=1))
+
+
 def _weighted_quantiles(x: np.ndarray, w: np.ndarray, qs) -> tuple[float, ...]:
     order = np.argsort(x)
     cw = np.cumsum(w[order])
@@ -207,11 +227,19 @@ class PlaneSegmenter(ParamsMixin):
         successor's level by less than this share of the step into it is an overshoot
         the successor settles from, and the two are merged; 0.25 (the overshoot of a
         second-order step response with zeta = 0.4).
+    noise_kappa : the threshold and the level step are at least ``noise_kappa`` standard
+        deviations of a window mean's noise (``window_noise_``); 3. A clean log (a
+        simulation) has none, so only a noisy log's threshold rises; 0 switches it off.
 
     Learned attributes (after ``fit(t, feature)``)
     ------------------
     threshold_ : the label threshold used (feature units).
     noise_ : robust noise level of the feature (see ``feature_noise``).
+    window_noise_ : robust noise of a ``window_s`` window's mean feature:
+        ``window_mean_noise``, capped by ``noise_`` (the noise of a mean never exceeds
+        its samples'; the cap keeps motion that changes every few windows from counting).
+    level_ : the level step used, feature units: ``max(level_step threshold_,
+        noise_kappa window_noise_)``.
     turning_tol_ : the RDP tolerance used.
     turning_points_ : RDP vertex indices.
     windows_ : (K, 2) window index ranges ``[start, end)``.
@@ -228,7 +256,7 @@ class PlaneSegmenter(ParamsMixin):
                  min_samples: int = 5, eps: float = 0.5, min_segment_s: float = 10.0,
                  refine: bool = True, max_turning_points: int | None = None,
                  transient_s: float = 30.0, kappa: float = 0.2, level_step: float = 0.5,
-                 overshoot: float = 0.25):
+                 overshoot: float = 0.25, noise_kappa: float = 3.0):
         self.threshold = threshold
         self.labels = labels
         self.window_s = window_s
@@ -242,6 +270,7 @@ class PlaneSegmenter(ParamsMixin):
         self.kappa = kappa
         self.level_step = level_step
         self.overshoot = overshoot
+        self.noise_kappa = noise_kappa
 
     def validate(self) -> None:
         for name in ("threshold", "window_s", "eps", "min_segment_s", "transient_s",
@@ -254,6 +283,8 @@ class PlaneSegmenter(ParamsMixin):
             raise ValueError(f"overshoot must be in [0, 1) (got {self.overshoot})")
         if not self.kappa >= 0:
             raise ValueError(f"kappa must be >= 0 (got {self.kappa})")
+        if not self.noise_kappa >= 0:
+            raise ValueError(f"noise_kappa must be >= 0 (got {self.noise_kappa})")
         if int(self.min_samples) < 2:
             raise ValueError(f"min_samples must be >= 2 (got {self.min_samples})")
 
@@ -267,8 +298,14 @@ class PlaneSegmenter(ParamsMixin):
             raise ValueError("need at least two samples")
         dt = float(np.median(np.diff(t)))
         self.dt_ = dt
-        self.threshold_ = max(float(self.threshold), float(self.kappa) * float(np.std(f)))
         self.noise_ = feature_noise(f, dt)
+        # the noise of a mean never exceeds the noise of its samples: the cap keeps a log
+        # whose motion changes within a few windows (trial A) from reading it as noise
+        self.window_noise_ = min(window_mean_noise(f, dt, self.window_s), self.noise_)
+        self.threshold_ = max(float(self.threshold), float(self.kappa) * float(np.std(f)),
+                              float(self.noise_kappa) * self.window_noise_)
+        self.level_ = max(float(self.level_step) * self.threshold_,
+                          float(self.noise_kappa) * self.window_noise_)
         tol = self.turning_tol if self.turning_tol is not None else 2.0 * self.threshold_
         tol = max(tol, 4.0 * self.noise_)
         self.turning_tol_ = tol
@@ -306,7 +343,7 @@ class PlaneSegmenter(ParamsMixin):
         # the motion state of each window: its cluster (or its own label when the cluster
         # is not coherent or it is noise) and its level in steps of ``level_step``
         # thresholds (neighbours closer than one step are merged again later)
-        step = self.level_step * thr
+        step = self.level_
         bins = np.floor(self.window_features_ / step + 0.5).astype(np.int64)
         states = np.empty(k, dtype=object)
         for i, lab in enumerate(own):
@@ -342,7 +379,7 @@ class PlaneSegmenter(ParamsMixin):
                              zip(self.windows_, self.window_labels_, self.window_states_,
                                  strict=True)])
         min_len = max(int(round(self.min_segment_s / self.dt_)), 1)
-        tol = self.level_step * self.threshold_
+        tol = self.level_
         segs = _absorb_transients(segs, f, min_len, tol / (self.transient_s / self.dt_))
         segs = _absorb_short(segs, min_len)
         hump = int(round(3.0 * self.transient_s / self.dt_))
@@ -364,7 +401,7 @@ class PlaneSegmenter(ParamsMixin):
             fa = float(np.median(f[a0:b]))
             fb = float(np.median(f[b:b1]))
             nb = b
-            if abs(fb - fa) >= 0.5 * self.level_step * self.threshold_:
+            if abs(fb - fa) >= 0.5 * self.level_:
                 lo = a0 + (b - a0) // 2
                 hi = b + (b1 - b) // 2
                 onset = _ramp_onset(f[lo:hi], fa, fb, max(int(round(120.0 / self.dt_)), 2))
