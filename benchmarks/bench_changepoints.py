@@ -10,7 +10,7 @@ glider log (no propeller command: its speed is judged by eye, docs/validation/se
 is reported by its change-point count and times.
 
     .venv/bin/python benchmarks/bench_changepoints.py [--rate 1hz,10hz] [--tol 30]
-        [--gpr-noise SN] [--data DIR]
+        [--gpr-noise SN] [--data DIR] [--inject] [--plot-sentinel FIGURE.png]
 
 ``--gpr-noise`` fixes the kernel noise (normalised units) instead of the estimate, to
 compare. Exit status 0 when trials G and K meet recall >= 0.9 and precision >= 0.8 at every
@@ -78,7 +78,69 @@ def remus(trial: str, rate: str, tol: float, gpr_noise: float | None, data: Path
     return ok or trial not in GATED
 
 
-def sentinel(gpr_noise: float | None, data: Path) -> None:
+def inject(trial: str, rate: str, tol: float, gpr_noise: float | None, data: Path,
+           seeds: int = 3) -> None:
+    """A stand-in for held-back gentle trials: the trial's logged surge with eight more
+    propeller-like steps of 0.04-0.08 m/s (either sign; 2-s rise, REMUS's) added at random
+    times at least 120 s from any switch, half of them within 3 s of a rudder switch.
+    Recall of the added steps, precision against all switches."""
+    cols = np.genfromtxt(data / f"remus100_trial{trial}_{rate}.csv", delimiter=",", names=True,
+                         usecols=(0, 6))
+    t, u = cols["t_s"], cols["u_mps"]
+    cmd = np.genfromtxt(data / f"remus100_trial{trial}_commands.csv", delimiter=",", names=True)
+    truth = cmd["t_start_s"][1:][np.diff(cmd["rpm_cmd"]) != 0]
+    rudder = cmd["t_start_s"][1:][np.diff(cmd["rudder_cmd_deg"]) != 0]
+    rec, prec = [], []
+    for seed in range(seeds):
+        rng = np.random.default_rng(seed)
+        v, added = u.copy(), []
+        while len(added) < 8:
+            ts = (rng.choice(rudder) + rng.uniform(-3, 3) if rng.random() < 0.5
+                  else rng.uniform(100, t[-1] - 100))
+            if np.min(np.abs(np.r_[truth, added] - ts)) < 120:
+                continue
+            step = rng.choice([0.04, 0.05, 0.06, 0.08]) * rng.choice([-1, 1])
+            v += step * np.where(t > ts, -np.expm1(-np.maximum(t - ts, 0.0) / 2.0), 0.0)
+            added.append(ts)
+        m = speed_model(gpr_noise).fit(t, v)
+        found = t[m.change_points_]
+        prec.append(match(found, np.r_[truth, added], tol)[0])
+        rec.append(match(found, np.asarray(added), tol)[1])
+    print(f"trial {trial} {rate:>4} + 8 steps of 0.04-0.08 m/s, {seeds} seeds: recall of the "
+          f"added steps {np.mean(rec):.2f} (min {min(rec):.2f}), precision {np.mean(prec):.2f}")
+
+
+def plot_sentinel(seg, out: Path) -> None:
+    """The figure the Sentinel log is judged on: its speed (u, the DVL's), a running median,
+    the change points, and its depth."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from scipy.ndimage import median_filter
+
+    sig = seg.signals_
+    t, u = sig["t"], sig["speed"]
+    fig, ax = plt.subplots(2, 1, figsize=(11, 5.5), sharex=True)
+    ax[0].plot(t, u, ".", ms=2, color="0.55", label="u (DVL), 8 s samples")
+    ax[0].plot(t, median_filter(u, 31, mode="nearest"), "r", lw=1,
+               label="running median, 248 s")
+    for k, c in enumerate(seg.change_points_):
+        ax[0].axvline(c, color="b", ls="--", lw=1, label="change point" if k == 0 else None)
+    ax[0].set_ylim(-1.5, 1.5)
+    ax[0].set_ylabel("u, m/s")
+    ax[0].legend(loc="upper left", fontsize=8, ncol=3)
+    ax[1].plot(t, -sig["depth"], "k", lw=1)
+    ax[1].set_ylabel("-depth, m")
+    ax[1].set_xlabel("t, s")
+    for a in ax:
+        a.grid(True, lw=0.3)
+    fig.suptitle("Slocum Sentinel, Kolumbo 2019: speed change points (uuvgen segment)")
+    fig.tight_layout()
+    fig.savefig(out, dpi=80)
+
+
+def sentinel(gpr_noise: float | None, data: Path, plot: Path | None = None) -> None:
     from uuvgen.io.trial_csv import read_trial_csv
     from uuvgen.segment import TrialSegmenter
 
@@ -94,6 +156,8 @@ def sentinel(gpr_noise: float | None, data: Path) -> None:
         cps = ", ".join(f"{x:g}" for x in seg.change_points_)
         print(f"Sentinel ({name}): {len(seg.change_points_)} change points [{cps}]; noise "
               f"{sp.noise_mps_:.3f} m/s, windows stretched x{sp.stretch_:g}")
+        if plot is not None and not kw:
+            plot_sentinel(seg, plot)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -104,12 +168,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--gpr-noise", type=float, default=None,
                     help="fixed kernel noise (normalised) instead of the estimate")
     ap.add_argument("--data", type=Path, default=DATA)
+    ap.add_argument("--inject", action="store_true",
+                    help="also: G and K with eight added small propeller-like steps")
+    ap.add_argument("--plot-sentinel", type=Path, default=None,
+                    help="draw the Sentinel speed, depth and change points to this image")
     a = ap.parse_args(argv)
     ok = True
     for rate in a.rate.split(","):
         for trial in a.trials.split(","):
             ok &= remus(trial, rate, a.tol, a.gpr_noise, a.data)
-    sentinel(a.gpr_noise, a.data)
+    if a.inject:
+        for rate in a.rate.split(","):
+            for trial in GATED:
+                inject(trial, rate, a.tol, a.gpr_noise, a.data)
+    sentinel(a.gpr_noise, a.data, a.plot_sentinel)
     print(f"bars (G, K: recall >= {BARS['recall']}, precision >= {BARS['precision']} within "
           f"+-{a.tol:g} s): {'met' if ok else 'MISSED'}")
     return 0 if ok else 1
