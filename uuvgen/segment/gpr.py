@@ -22,7 +22,10 @@ The paper's procedure, and what this module does for each step:
 3. *A point is a change point when more than 50 % of the prediction window falls outside
    the 92 % confidence interval.* The interval is for an observation (latent variance
    plus noise ``sn2``, as scikit-learn's ``predict(return_std=True)`` gives with a
-   ``WhiteKernel``). The point is the first sample of the prediction window.
+   ``WhiteKernel``). The point is the first sample of the prediction window; after the
+   screening (4.) it is moved to the onset of the change (``_onsets``: a window that
+   starts before a quick step is flagged when most of it follows the step, and a slow
+   response only once it has grown).
 4. *Remove the latter of two adjacent change points that are too close.* Applied to the
    ordered list of flagged points as the paper words it (adjacent in that list), so a run
    of consecutive flags collapses onto its earliest point, and kept points are at least
@@ -387,7 +390,8 @@ class SpeedChangePoints(ParamsMixin):
             # see overlapping predictions: one event).
             run_end = np.flatnonzero(np.r_[np.diff(flagged) >= min(p, gap_b), True])[0]
             flagged = flagged[run_end + 1:]
-        cps = drop_echoes(thin_change_points(flagged, gap_b), w) * k
+        cps = drop_echoes(thin_change_points(flagged, gap_b), w)
+        cps = self._onsets(z, cps, w, p, dtb) * k
         min_gap = max(int(round(self.min_segment_s / dt)), 1)
         cps = cps[(cps >= min_gap) & (cps <= n - min_gap)]
         self.change_points_ = cps
@@ -398,6 +402,39 @@ class SpeedChangePoints(ParamsMixin):
         self.threshold_ = self.kappa * self.sigma_a_
         self._classify(v, min_gap)
         return self
+
+    def _onsets(self, z: np.ndarray, points: np.ndarray, w: int, p: int,
+                dt: float) -> np.ndarray:
+        """Each change point moved to the onset of its change.
+
+        More than half of a prediction window must be outside the interval, so a window
+        that starts up to half its length before a quick step is flagged already, and a
+        slow response is flagged only once it has grown. The onset is found on the
+        residual ``r`` of the GP trained on the window ending one prediction window before
+        the flagged one, over two prediction windows from there (it holds the old level,
+        then the change): the start of the clamped ramp from 0 to the residual's final
+        level (the mean of its last half window) that fits ``r`` best in least squares
+        (``uuvgen.segment.optics._ramp_onset``; every sample counts, so noise moves it
+        little). A quick step is a ramp of one sample; a slow response a longer one."""
+        from uuvgen.segment.optics import _ramp_onset
+
+        if len(points) == 0:
+            return points
+        h = 2 * p
+        a, _ = predictive_operator(np.arange(w) * dt, (w + np.arange(h)) * dt,
+                                   signal_var=self.signal_var,
+                                   length_scale=self.stretch_ * self.length_scale_s,
+                                   noise_var=self.noise_std_ ** 2, constant_mean=True)
+        out = points.copy()
+        for i, c in enumerate(points.tolist()):
+            c0 = max(c - p, w)
+            if c0 + h > len(z):
+                continue
+            r = z[c0:c0 + h] - a @ z[c0 - w:c0]
+            level = float(np.mean(r[-max(p // 2, 1):]))
+            onset = c0 + int(round(_ramp_onset(r, 0.0, level, h)))
+            out[i] = min(max(onset, c0), c + p - 1)
+        return out
 
     def _classify(self, v: np.ndarray, min_gap: int) -> None:
         n = len(v)
