@@ -432,7 +432,10 @@ class SpeedChangePoints(ParamsMixin):
                 continue
             r = z[c0:c0 + h] - a @ z[c0 - w:c0]
             level = float(np.mean(r[-max(p // 2, 1):]))
-            onset = c0 + int(round(_ramp_onset(r, 0.0, level, h)))
+            # one sample before the ramp: a response leaves its level before the best
+            # clamped ramp does (a second-order one starts with zero slope), and a
+            # boundary early by a sample costs a segment less than one late by a sample
+            onset = c0 + int(round(_ramp_onset(r, 0.0, level, h))) - 1
             out[i] = min(max(onset, c0), c + p - 1)
         return out
 
