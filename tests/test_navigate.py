@@ -243,3 +243,90 @@ def test_chi2_bounds_of_an_average():
     rng = np.random.default_rng(0)
     s = cons.summary(rng.chisquare(3, 2000), 3)
     assert 0.9 < s["share_inside_single_bounds"] < 0.99
+
+
+# --- the command, end to end -------------------------------------------------------------
+
+SUITE = {"schema_version": 1, "name": "t",
+         "dvl": {"rate": "5 Hz", "lever_arm": ["0.4 m", "0 m", "0.15 m"],
+                 "misalignment": ["0 deg", "0 deg", "45 deg"], "beam_noise": "0.004 m/s",
+                 "scale_factor": "0.2 %", "beam_bias": "0.0005 m/s", "max_altitude": "30 m"},
+         "pressure": {"rate": "1 Hz", "noise": "0.01 dbar", "bias": "0.05 dbar"}}
+
+
+@pytest.fixture(scope="module")
+def aided_run(tmp_path_factory):
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from helpers import write_yaml
+
+    d = tmp_path_factory.mktemp("aided")
+    shutil.copy(Path(__file__).parents[1] / "vehicles" / "table2.yaml", d / "v.yaml")
+    write_yaml(d / "imu.yaml", PAPER_IMU)
+    write_yaml(d / "suite.yaml", SUITE)
+    m = {"schema_version": 1, "name": "aided", "vehicle": "v.yaml", "imu": "imu.yaml",
+         "sensors": "suite.yaml", "rate": "20 Hz", "seed": 4, "date": "2026-06-15",
+         "seabed": {"depth": "30 m"},
+         "start": {"lat": "30.6333 deg", "lon": "120.2 deg", "depth": "10 m",
+                   "heading": "89.25 deg", "speed": "2 m/s"}, "segments": SEGMENTS}
+    write_yaml(d / "m.yaml", m)
+    r = subprocess.run([sys.executable, "-m", "uuvgen", "generate", str(d / "m.yaml"), "-o",
+                        str(d / "run.h5"), "-q"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return d
+
+
+def _cli(*args):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "uuvgen", *map(str, args)], capture_output=True,
+                          text=True)
+
+
+def test_navigate_command_writes_a_scored_artefact_and_its_figure(aided_run):
+    import json
+
+    import h5py
+
+    d = aided_run
+    r = _cli("navigate", d / "run.h5", "-o", d / "nav.h5", "--json")
+    assert r.returncode == 0, r.stderr
+    rep = json.loads(r.stdout)
+    assert set(rep["nis"]) == {"dvl", "pressure"}
+    assert rep["drift"]["horizontal_max_m"] < 2.0            # 300 s, DVL + depth
+    assert set(rep["sensor_errors_estimated"]) == {"dvl.scale_factor", "dvl.beam_bias",
+                                                   "pressure.bias"}
+    with h5py.File(d / "nav.h5") as f:
+        assert f.attrs["model"] == "navigate"
+        assert f["navigation/sigma"].shape[1] == len(f.attrs["state_names"].split(","))
+        assert len(f["navigation/innovations/dvl/nis"]) == rep["nis"]["dvl"]["samples"] \
+            + rep["nis"]["dvl"]["rejected"]
+    ev = _cli("evaluate", d / "nav.h5", "--reference", d / "run.h5", "--json")
+    assert ev.returncode == 0, ev.stderr
+    p = _cli("plot", d / "nav.h5", "-o", d / "nav.png", "--json")
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout)["kind"] == "navigation" and (d / "nav.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--aiding", "usbl"], "usbl"),                 # a sensor the run does not hold
+    (["--initial-error", "sometimes"], "--initial-error"),
+])
+def test_navigate_bad_input_is_one_line_exit_2_no_file(aided_run, args, words):
+    d = aided_run
+    out = d / "bad.h5"
+    r = _cli("navigate", d / "run.h5", "-o", out, *args)
+    assert r.returncode == 2 and words in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_navigate_needs_aiding(tmp_path, make_mission):
+    p = make_mission(SEGMENTS[:1], rate="10 Hz")
+    run_h5 = tmp_path / "run.h5"
+    assert _cli("generate", p, "-o", run_h5, "-q").returncode == 0
+    r = _cli("navigate", run_h5, "-o", tmp_path / "nav.h5")
+    assert r.returncode == 2 and "/aiding" in r.stderr and not (tmp_path / "nav.h5").exists()

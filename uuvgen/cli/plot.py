@@ -25,7 +25,8 @@ Examples:
 
 Kinds:
 
-  trajectory: trajectory (the default; Figures 8-10), imu (fig8), avp (fig9), position (fig10), allan
+  trajectory: trajectory (the default; Figures 8-10), imu (fig8), avp (fig9), position (fig10), allan,
+  navigation (the default for a navigate output: errors with 3-sigma envelopes, NEES)
 
   evaluation: evaluation (the default; fig11), errors
 

@@ -8,6 +8,8 @@ trajectory          ``trajectory``       Figures 8-10 on one page (the default)
                     ``avp`` / ``fig9``   Figure 9: attitude and velocity
                     ``position``/``fig10`` Figure 10: position and the 3-D path
                     ``allan``            Allan deviation of the IMU errors vs the spec
+                    ``navigation``       a ``navigate`` output's errors with their 3-sigma
+                                         envelopes and NEES (its default)
 evaluation          ``evaluation``/``fig11`` Figure 11 with the threshold bands (default;
                                          the errors figure when the trajectories are gone)
                     ``errors``           the stored per-sample errors with their bands
@@ -31,7 +33,7 @@ from uuvgen.errors import InputError, ParameterError, UsageError
 ALIASES = {"fig8": "imu", "fig9": "avp", "fig10": "position", "fig11": "evaluation",
            "fig4": "segments", "fig5": "segments", "fig7": "identification", "all": "trajectory"}
 KINDS = {
-    "trajectory": ("trajectory", "imu", "avp", "position", "allan"),
+    "trajectory": ("trajectory", "imu", "avp", "position", "allan", "navigation"),
     "evaluation": ("evaluation", "errors"),
     "segments": ("segments",),
     "identification": ("identification",),
@@ -51,6 +53,8 @@ def artefact_kind(path: str | os.PathLike) -> str:
 def resolve_kind(kind: str | None, artefact: str, path) -> str:
     """The figure to draw: the artefact's default, or ``kind`` if it fits the artefact."""
     if kind is None or kind == "auto":
+        if artefact == "trajectory" and _has_navigation(path):
+            return "navigation"
         return KINDS[artefact][0]
     k = ALIASES.get(kind.lower(), kind.lower())
     if k not in ALL_KINDS:
@@ -62,6 +66,13 @@ def resolve_kind(kind: str | None, artefact: str, path) -> str:
                              f"{_a(artefact)} artefact (its figures: "
                              f"{', '.join(KINDS[artefact])})")
     return k
+
+
+def _has_navigation(path) -> bool:
+    """A ``navigate`` output (a trajectory with a /navigation group)?"""
+    from uuvgen.plot.navigation import read_navigation
+
+    return bool(read_navigation(path))
 
 
 def _a(word: str) -> str:
@@ -115,6 +126,14 @@ def render(path: str | os.PathLike, out: str | os.PathLike, kind: str | None = N
     artefact = artefact_kind(path)
     k = resolve_kind(kind, artefact, path)
     f = image_format(out, fmt)
+    if k == "navigation":
+        from uuvgen.plot.navigation import plot_navigation
+
+        if not _has_navigation(path):
+            raise InputError(f"{path}: has no /navigation group (figure navigation needs a "
+                             "uuvgen navigate output)")
+        plot_navigation(path, out, title=title, fmt=f, dpi=dpi)
+        return {"kind": k, "artefact": artefact}
     if k in ("trajectory", "imu", "avp", "position", "allan"):
         from uuvgen.io.artefact import read_trajectory
 
