@@ -35,6 +35,7 @@ test-wheel: $(STAMP)
 	UUVGEN_WHEEL_DEPS=1 $(PY) -m pytest -q -rs tests/test_packaging.py
 
 bench: $(STAMP)
+	$(PY) -m pip install -q -e '.[bench]'
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 	@for b in benchmarks/batch_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 

@@ -82,6 +82,8 @@ def main() -> int:
                   f"final {dr['horizontal_final_m']:.2f} m{verdict}; NEES {ne['mean']:.2f}; "
                   f"NIS {nis}")
         # 3. NEES over seeds
+        if args.seeds < 1:
+            return 0 if ok else 1
         means = []
         for s in range(args.seeds):
             p = make(tmp, "seed", "paper-5.1.yaml", BENCH / "dvl-depth-usbl.yaml", seed=s)
