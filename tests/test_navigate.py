@@ -324,6 +324,15 @@ def test_navigate_bad_input_is_one_line_exit_2_no_file(aided_run, args, words):
     assert not out.exists()
 
 
+def test_navigate_takes_sensor_kinds_as_names(aided_run):
+    import json
+
+    d = aided_run
+    r = _cli("navigate", d / "run.h5", "-o", d / "nav-kinds.h5", "--aiding", "dvl,depth", "--json")
+    assert r.returncode == 0, r.stderr
+    assert set(json.loads(r.stdout)["nis"]) == {"dvl", "pressure"}
+
+
 def test_navigate_needs_aiding(tmp_path, make_mission):
     p = make_mission(SEGMENTS[:1], rate="10 Hz")
     run_h5 = tmp_path / "run.h5"

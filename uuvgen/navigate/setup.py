@@ -55,6 +55,18 @@ start of a dive: level from the accelerometers, heading from a compass or GNSS, 
 from GNSS at the surface."""
 
 SENSOR_KINDS = ("dvl", "pressure", "gnss", "usbl", "magnetometer")
+ALIASES = {"depth": "pressure", "compass": "magnetometer", "mag": "magnetometer", "gps": "gnss"}
+"""Names ``--aiding`` also takes for a sensor kind (``--aiding dvl,depth``)."""
+
+
+def _resolve(name: str, groups: dict) -> str | None:
+    """The /aiding group a name means: the group itself, else the one group of that kind
+    (or of the kind an alias names)."""
+    if name in groups:
+        return name
+    kind = ALIASES.get(name, name)
+    hits = [g for g, v in groups.items() if v.get("attrs", {}).get("kind", g) == kind]
+    return hits[0] if len(hits) == 1 else None
 
 
 @dataclass
@@ -217,10 +229,11 @@ def filter_inputs(traj, aiding_groups: dict, use: list[str] | None, source: str,
                        unmodelled)
     suite = _spec(attrs, "sensors_yaml", "sensor-suite", source)
     names = list(aiding_groups) if use is None else use
-    for name in names:
-        if name not in aiding_groups:
+    for asked in names:
+        name = _resolve(asked, aiding_groups)
+        if name is None:
             have = ", ".join(aiding_groups) or "none"
-            raise InputError(f"{source}: --aiding names {name!r}, which the artefact does not "
+            raise InputError(f"{source}: --aiding names {asked!r}, which the artefact does not "
                              f"hold (it has: {have})")
         g = aiding_groups[name]
         kind = g.get("attrs", {}).get("kind", name)
