@@ -11,6 +11,16 @@ Variables (``scipy.io.savemat``, MATLAB 5 format, doubles)::
     meta      struct   frames, gravity model and constant, Earth rate, ellipsoid, source,
                        start_utc (the run's UTC start, or "")
 
+and, for a run with aiding sensors (``uuvgen.io.export.psins_aiding``, which states the layout
+and the PSINS files it follows)::
+
+    dvl       K x 4    [vR vF vU (m/s), t (s)]        bottom track with lock, RFU
+    gps       K x 4    [lat lon (rad), hgt (m), t (s)] GNSS fixes
+    usbl      K x 4    [lat lon (rad), hgt (m), t (s)] valid USBL fixes
+    baro      K x 2    [hgt (m), t (s)]               pressure depth, hgt = -depth
+    *_true             the same rows without the sensor errors
+    meta.aiding        per variable: group, kind, columns, latency, lever_arm (RFU), C_b_s (DVL)
+
 Conventions (PSINS's own, converted from uuvgen's NED/FRD/ZYX through the rotation matrices,
 ``uuvgen.io.export.frames``):
 
@@ -74,9 +84,14 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
         counts["imu"] = len(imu.t)
     else:
         notes.append("the artefact has no /imu group: avp only")
+    from uuvgen.io.export.psins_aiding import arrays  # dvl, gps, usbl, baro (+ _true)
+
+    aid, aid_meta, aid_counts = arrays(source, (float(traj.nav.t[0]), float(traj.nav.t[-1])))
+    out.update(aid)
+    counts.update(aid_counts)
     prov = provenance(traj, source)
     stamps = stamp_info(traj, epoch_ns(traj))
-    out["meta"] = {
+    meta: dict = {
         "format": "uuvgen PSINS export",
         "navigation_frame": "ENU", "body_frame": "RFU (x right, y forward, z up)",
         "attitude": "[pitch roll yaw], C_b^n = Rz(yaw) Rx(pitch) Ry(roll), yaw CCW from north",
@@ -89,6 +104,9 @@ def write(traj: Trajectory, path: Path, *, frame: str = "enu", source: str | Non
         "start_utc": stamps.get("start_utc", ""),   # UTC of the run's first sample, or ""
         "provenance": {k: ("" if v is None else v) for k, v in prov.items()},
     }
+    if aid_meta:
+        meta["aiding"] = aid_meta
+    out["meta"] = meta
     with open(path, "wb") as f:
         savemat(f, out, do_compression=False, oned_as="column")
     return {"files": [Path(path).name], "counts": counts, "notes": notes}
