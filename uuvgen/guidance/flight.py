@@ -23,6 +23,7 @@ ends.
 
 from __future__ import annotations
 
+import gc
 import math
 from dataclasses import dataclass
 
@@ -118,6 +119,20 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
     """Fly ``route`` from ``start`` (``config.mission.Start``): the commands, the motion and
     the guidance record. ``current(t, depth) -> (north, east)`` m/s or None; ``seabed`` a
     ``sensors.seabed.SeabedModel`` (altitude legs) or None."""
+    # The loop keeps ~10^5 small tuples alive to its end (the commands, the record); none
+    # forms a reference cycle, but the cyclic collector would rescan them over and over (a
+    # quarter of the loop's time at 10 Hz): it is paused while the loop runs.
+    paused = gc.isenabled()
+    gc.disable()
+    try:
+        return _fly(route, start, vehicle, settings, rate_hz, gravity_mps2, current, seabed, source)
+    finally:
+        if paused:
+            gc.enable()
+
+
+def _fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate_hz: float,
+         gravity_mps2: float, current, seabed, source: str) -> Flight:
     n_per = max(1, int(round(rate_hz / settings.autopilot_rate)))
     h = n_per / rate_hz
     lmap = LocalMap(start.lat, start.lon)
@@ -131,14 +146,37 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
     s_turn, s_rec = Step.of(turn_d, h), Step.of(rec_d, h)
     y_sig, y_wn2, y_c, y_s, y_ch, y_sh = s_r.sigma, s_r.wn2, s_r.c, s_r.s, s_r.c_half, s_r.s_half
     half = 0.5 * h
+    h6 = h / 6.0
+    # the hot loop's constants, hoisted (the same values the law and Step compute per call)
+    u_sig, u_wn2, u_c, u_s, u_ch, u_sh = s_u.sigma, s_u.wn2, s_u.c, s_u.s, s_u.c_half, s_u.s_half
+    p_sig, p_wn2, p_c, p_s, p_ch, p_sh = (s_th.sigma, s_th.wn2, s_th.c, s_th.s, s_th.c_half,
+                                          s_th.s_half)
+    lookahead, kappa = settings.lookahead, settings.integral_gain
+    lookahead2 = lookahead * lookahead
+    band = law.INTEGRAL_BAND * lookahead
+    k_psi = law.HEADING_GAIN
+    two_pi, pi = 2.0 * math.pi, math.pi
+    dp = law.DEPTH_POLE
+    dp3, dp2, dp1 = dp ** 3, 3.0 * dp * dp, 3.0 * dp
+    wr = law.REFERENCE_GAIN
+    wr2, wr1 = wr * wr, 2.0 * wr
+    margin, min_speed = law.DIVE_RATE_MARGIN, law.MIN_CONTROL_SPEED
+    sin, cos, atan, ifloor = math.sin, math.cos, math.atan, math.floor
+    e2, a_m = earth.E2, earth.A_M
+    hypot = math.hypot
+    lat0, lon0 = lmap.lat0, lmap.lon0
+    hh2 = 0.5 * h * h
     k_v, k_w, trim = vehicle.yaw.sway, vehicle.pitch.heave, vehicle.roll.trim
     zeta5, wn5 = vehicle.pitch.zeta, vehicle.pitch.omega_n
+    p_2sw, p_wn2_ = 2.0 * zeta5 * wn5, wn5 * wn5
     g = gravity_mps2
     steady_current = None
     if current is None:
         steady_current = (0.0, 0.0)
     elif isinstance(current, tuple):
         steady_current = current
+    # crab through no current is the identity: skip it
+    crab = settings.current_feedforward and steady_current != (0.0, 0.0)
     t_max = settings.max_duration
     if t_max is None:
         t_est, pn, pe = 0.0, 0.0, 0.0
@@ -172,12 +210,16 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
     y_int = 0.0
     z_r, dz_r = start.depth, 0.0
     loiter_left = -1.0
-    last = None
     leg_i = -1
     leg = alpha = ca = sa = ahead = 0.0
     k = 0
     t = 0.0
     done = False
+    r_lim = th_lim = sin_th_lim = 0.0
+    # the active waypoint's and the previous one's fields, read once per leg
+    w_n = w_e = w_acc = pv_n = pv_e = pv_acc = 0.0
+    last_s = last_r = last_th = math.nan   # the last command (none yet)
+    cth, sth = cos(th), sin(th)   # carried across ticks from the step's end (same values)
     while not done:
         t = k * h
         if t > t_max:
@@ -186,10 +228,10 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
                               f"(closest {closest[i_wp]:.1f} m; acceptance radius "
                               f"{w.acceptance_radius:g} m); expected a waypoint the vehicle can reach")
         # --- what the autopilot sees
-        n = (lat - lmap.lat0) * sn
-        e = (lon - lmap.lon0) * se
+        n = (lat - lat0) * sn
+        e = (lon - lon0) * se
         psi = psi0 + psi_int
-        cth, sth, cps, sps = math.cos(th), math.sin(th), math.cos(psi), math.sin(psi)
+        cps, sps = cos(psi), sin(psi)
         if steady_current is not None:
             cn, ce = steady_current
         else:
@@ -205,27 +247,32 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
                 alpha = math.atan2(wp.east - p_e, wp.north - p_n)
                 ca, sa = math.cos(alpha), math.sin(alpha)
                 ahead = _wheel_over(route, i_wp, alpha, limits_at)
+            r_lim, th_lim = limits_at(wp.speed)
+            sin_th_lim = sin(th_lim)
+            w_n, w_e, w_acc = wp.north, wp.east, wp.acceptance_radius
+            if i_wp > 0:
+                prev = route[i_wp - 1]
+                pv_n, pv_e, pv_acc = prev.north, prev.east, prev.acceptance_radius
         if leg <= 1e-9:
             alpha = psi
             ca, sa = math.cos(alpha), math.sin(alpha)
         s_along = (n - p_n) * ca + (e - p_e) * sa
         y_e = -(n - p_n) * sa + (e - p_e) * ca
-        dist = math.hypot(wp.north - n, wp.east - e)
+        dist = hypot(w_n - n, w_e - e)
         if dist < closest[i_wp]:
             closest[i_wp] = dist
         if i_wp > 0:   # the turn past a waypoint comes closest after the switch
-            prev = route[i_wp - 1]
-            d_prev = math.hypot(prev.north - n, prev.east - e)
+            d_prev = hypot(pv_n - n, pv_e - e)
             if d_prev < closest[i_wp - 1]:
                 closest[i_wp - 1] = d_prev
-                if d_prev <= prev.acceptance_radius:
+                if d_prev <= pv_acc:
                     reached[i_wp - 1] = True
         switch = False
         if loiter_left > 0.0:
             loiter_left -= h
             if loiter_left <= 0.0:
                 switch = True
-        elif dist <= wp.acceptance_radius:
+        elif dist <= w_acc:
             reached[i_wp] = True
             if wp.loiter > 0.0:
                 loiter_left = wp.loiter
@@ -248,17 +295,20 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
             continue   # decide again on the new leg, same tick
         # --- commands
         speed_c = wp.speed
-        r_lim, th_lim = limits_at(speed_c)
         uw = u * cth
         if loiter_left > 0.0:
             psi_d = psi   # circling to starboard at the yaw-rate limit
             r_c = r_lim
         else:
-            chi_d = law.los_course(alpha, y_e, y_int, settings.lookahead, settings.integral_gain)
-            psi_d = law.crab(chi_d, cn, ce, uw) if settings.current_feedforward else chi_d
-            r_c = law.yaw_rate_command(psi_d, psi, r_lim)
-            if abs(y_e) < law.INTEGRAL_BAND * settings.lookahead:   # no wind-up in turns
-                y_int += h * law.ilos_rate(y_e, y_int, settings.lookahead, settings.integral_gain)
+            # law.los_course, law.crab, law.yaw_rate_command and law.ilos_rate, inlined (hot loop)
+            q = y_e + kappa * y_int
+            chi_d = alpha - atan(q / lookahead)
+            psi_d = law.crab(chi_d, cn, ce, uw) if crab else chi_d
+            a = psi_d - psi
+            r_c = k_psi * (a - two_pi * ifloor((a + pi) / two_pi))
+            r_c = r_lim if r_c > r_lim else -r_lim if r_c < -r_lim else r_c
+            if abs(y_e) < band:   # no wind-up in turns
+                y_int += h * (lookahead * y_e / (lookahead2 + q * q))
         # depth target and its rate
         if wp.altitude is not None:
             vn_g, ve_g = uw * cps + cn, uw * sps + ce
@@ -277,39 +327,51 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
             dz_t = (wp.depth - p_z) / leg * uw * math.cos(law.wrap(psi - alpha)) if 0 < frac < 1 else 0.0
         else:
             z_t, dz_t = wp.depth, 0.0
-        w_max = law.DIVE_RATE_MARGIN * max(u, 0.0) * math.sin(th_lim)
+        w_max = margin * (0.0 if 0.0 > u else u) * sin_th_lim   # max(u, 0.0)
         # second-order reference (critically damped at REFERENCE_GAIN), its rate within w_max
-        wr = law.REFERENCE_GAIN
-        ddz_r = wr * wr * (z_t - z_r) + 2.0 * wr * (dz_t - dz_r)
+        ddz_r = wr2 * (z_t - z_r) + wr1 * (dz_t - dz_r)
         ez, dez = depth - z_r, vd - dz_r
         ddz = -du * sth - u * cth * dth - ddz_r
-        th_c = law.pitch_command(ez, dez, ddz, u, th, dth, zeta5, wn5, th_lim)
-        z_r += h * dz_r + 0.5 * h * h * ddz_r
-        dz_r = law.clip(dz_r + h * ddz_r, w_max)
+        if u < min_speed:   # law.pitch_command, inlined (hot loop)
+            th_c = 0.0
+        else:
+            th_c = th + ((dp3 * ez + dp2 * dez + dp1 * ddz) / (u * cth) + p_2sw * dth) / p_wn2_
+            th_c = th_lim if th_c > th_lim else -th_lim if th_c < -th_lim else th_c
+        z_r += h * dz_r + hh2 * ddz_r
+        dz_r = dz_r + h * ddz_r
+        dz_r = w_max if dz_r > w_max else -w_max if dz_r < -w_max else dz_r
         ticks.append((t, i_wp, y_e, s_along, psi_d, z_t))
         # --- the tick's command (a new segment only when it changes)
         turning = r_c != 0.0
         roll_trim = trim * speed_c * speed_c
-        roll_c = math.atan(r_c * speed_c / g) + roll_trim
-        cmd = (speed_c, r_c, th_c)
-        if cmd != last:
-            last = cmd
+        roll_c = atan(r_c * speed_c / g) + roll_trim
+        if th_c != last_th or r_c != last_r or speed_c != last_s:
+            last_s, last_r, last_th = speed_c, r_c, th_c
             rows.append((t, speed_c, r_c, th_c, roll_c, roll_trim, turning, u, du, r, dr, phi,
                          dphi, th, dth, psi_int))
         # --- advance the channels over the tick (exact), position by Simpson
         s_phi = s_turn if turning else s_rec
+        # Step.middle and Step.advance of s_u and s_th, inlined (hot loop)
         if du == 0.0 and u == speed_c:   # settled exactly: the closed form is the constant
             u_m = u1 = u
             du1 = 0.0
         else:
-            u_m, _ = s_u.middle(u, du, speed_c)
-            u1, du1, _ = s_u.advance(u, du, speed_c)
+            ea = u - speed_c
+            sa_ = u_sig * ea + du
+            u_m = speed_c + u_ch * ea + u_sh * sa_
+            u1 = speed_c + (u_c * ea + u_s * sa_)
+            du1 = u_c * du - u_s * (u_wn2 * ea + u_sig * du)
         if dth == 0.0 and th == th_c:
             th_m = th1 = th
             dth1 = 0.0
+            c1, s1 = cth, sth
         else:
-            th_m, _ = s_th.middle(th, dth, th_c)
-            th1, dth1, _ = s_th.advance(th, dth, th_c)
+            ea = th - th_c
+            sa_ = p_sig * ea + dth
+            th_m = th_c + p_ch * ea + p_sh * sa_
+            th1 = th_c + (p_c * ea + p_s * sa_)
+            dth1 = p_c * dth - p_s * (p_wn2 * ea + p_sig * dth)
+            c1, s1 = cos(th1), sin(th1)
         # yaw rate and heading: Step.middle/half_integral/advance of s_r, inlined (hot loop)
         er = r - r_c
         ar = y_sig * er + dr
@@ -327,16 +389,19 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
             vm = _vel(u_m, r_m, phi_m, th_m, psi_m, k_v, k_w)
             v1 = _vel(u1, r1, phi1, th1, psi + dpsi, k_v, k_w)
         else:
-            phi1, dphi1, _ = s_phi.advance(phi, dphi, roll_c)
-            v0 = (u * cth * cps, u * cth * sps, -u * sth)
-            cm = math.cos(th_m)
-            vm = (u_m * cm * math.cos(psi_m), u_m * cm * math.sin(psi_m), -u_m * math.sin(th_m))
-            c1 = math.cos(th1)
+            ea = phi - roll_c
+            sig_, wn2_ = s_phi.sigma, s_phi.wn2
+            phi1 = roll_c + (s_phi.c * ea + s_phi.s * (sig_ * ea + dphi))
+            dphi1 = s_phi.c * dphi - s_phi.s * (wn2_ * ea + sig_ * dphi)
+            cm = cos(th_m)
             p1 = psi + dpsi
-            v1 = (u1 * c1 * math.cos(p1), u1 * c1 * math.sin(p1), -u1 * math.sin(th1))
-        in_n = h / 6.0 * (v0[0] + 4.0 * vm[0] + v1[0])
-        in_e = h / 6.0 * (v0[1] + 4.0 * vm[1] + v1[1])
-        in_d = h / 6.0 * (v0[2] + 4.0 * vm[2] + v1[2])
+            in_n = h6 * (u * cth * cps + 4.0 * (u_m * cm * cos(psi_m)) + u1 * c1 * cos(p1))
+            in_e = h6 * (u * cth * sps + 4.0 * (u_m * cm * sin(psi_m)) + u1 * c1 * sin(p1))
+            in_d = h6 * (-u * sth + 4.0 * (-u_m * sin(th_m)) + -u1 * s1)
+        if k_v or k_w:
+            in_n = h6 * (v0[0] + 4.0 * vm[0] + v1[0])
+            in_e = h6 * (v0[1] + 4.0 * vm[1] + v1[1])
+            in_d = h6 * (v0[2] + 4.0 * vm[2] + v1[2])
         if steady_current is not None:
             in_n += cn * h
             in_e += ce * h
@@ -348,20 +413,26 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
         h_mid = -(depth + 0.5 * in_d)
         # radii at the mid-point (from the origin's R_M: off by 1e-5 of 1e-8 rad, below rounding)
         lat_mid = lat + 0.5 * in_n / (sn + h_mid)
-        r_m_, r_n_ = _radii(lat_mid)
+        s_lat = sin(lat_mid)   # _radii, inlined (hot loop)
+        w_r = 1.0 - e2 * s_lat * s_lat
+        r_n_ = a_m / math.sqrt(w_r)
+        r_m_ = r_n_ * (1.0 - e2) / w_r
         lat_new = lat + in_n / (r_m_ + h_mid)
-        lon += in_e / ((r_n_ + h_mid) * math.cos(lat_mid))
+        lon += in_e / ((r_n_ + h_mid) * cos(lat_mid))
         lat = lat_new
         depth += in_d
         u, du, r, dr, phi, dphi, th, dth = u1, du1, r1, dr1, phi1, dphi1, th1, dth1
+        cth, sth = c1, s1
         psi_int += dpsi
         k += 1
     end = t
     if not rows or end <= 0.0:
         raise ConfigError(f"{source}: the route ends where it starts (every waypoint is within "
                           "its acceptance radius of the start); expected a route to fly")
-    cols = dict(zip(COLUMNS, (list(c) for c in zip(*rows, strict=True)), strict=True))
-    rec = dict(zip(TICK_COLUMNS, (list(c) for c in zip(*ticks, strict=True)), strict=True))
+    # one conversion of the rows to columns (the values as they are: floats, bools and
+    # waypoint indices are exact in float64)
+    cols = dict(zip(COLUMNS, np.array(rows, float).T.copy(), strict=True))
+    rec = dict(zip(TICK_COLUMNS, np.array(ticks, float).T.copy(), strict=True))
     return _assemble(cols, rec, np.array(closest), np.array(reached, bool), route, end, h, vehicle, start,
                      (surge_d, yaw_d, pitch_d, turn_d, rec_d))
 
