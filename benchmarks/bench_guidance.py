@@ -4,15 +4,17 @@
    and with a 0.3 m/s cross current: closest approach to every waypoint, RMS cross-track on
    the straight parts (the lines less 20 m at each end), the worst depth error and turn
    overshoot, and `uuvgen check` (true increments).
-2. Speed, whole process (`uuvgen generate ... -q`, median of 3): the Table 3 hour against a
-   4-hour survey (20 lines of 1.05 km) at 100 Hz with the same IMU (paper-5.1); the issue
-   asks for < 4x.
+2. Speed, whole process (`uuvgen generate ... -q`, median of 3 interleaved rounds, wall and
+   the child's user+sys CPU): the Table 3 hour against a 4-hour survey (20 lines of 1.05 km)
+   at 100 Hz with the same IMU (paper-5.1), at the default 10 Hz autopilot and at 5 Hz; the
+   issue asks for < 4x. On a shared machine the CPU ratio is the steadier figure.
 Prints the figures; asserts nothing.
 """
 
 from __future__ import annotations
 
 import math
+import resource
 import statistics
 import subprocess
 import sys
@@ -79,10 +81,14 @@ def figures(path: Path) -> None:
           f"{rep['depth_m']['max']:.2e} m, attitude {att:.2e} rad")
 
 
-def wall(cmd: list[str]) -> float:
+def run(cmd: list[str]) -> tuple[float, float]:
+    """(wall, user+sys CPU) seconds of one run of ``cmd``."""
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-    return time.perf_counter() - t0
+    t1 = time.perf_counter()
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return t1 - t0, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
 def main() -> None:
@@ -92,25 +98,31 @@ def main() -> None:
         figures(mission(tmp, "lawnmower-10", 10, "1 km"))
         figures(mission(tmp, "lawnmower-10-current", 10, "1 km",
                         "current: {speed: 0.3 m/s, towards: 90 deg}"))
-        print("2. speed, whole process (median of 3)")
+        print("2. speed, whole process (median of 3 interleaved rounds; wall and user+sys CPU)")
         long = mission(tmp, "survey-4h", 20, "1050 m")
+        slow = tmp / "survey-4h-5hz.yaml"
+        slow.write_text(long.read_text().replace("patterns:", "guidance: {autopilot_rate: 5 Hz}\npatterns:"))
         out = str(tmp / "o.h5")
         gen = [PY, "-m", "uuvgen", "generate"]
-        t3 = [*gen, str(ROOT / "missions/table3.yaml"), "-o", out, "--force", "-q"]
-        s4 = [*gen, str(long), "-o", out, "--force", "-q"]
-        wall(t3)
-        a = statistics.median(wall(t3) for _ in range(3))
-        b = statistics.median(wall(s4) for _ in range(3))
+        cmds = {"t3": [*gen, str(ROOT / "missions/table3.yaml"), "-o", out, "--force", "-q"],
+                "10": [*gen, str(long), "-o", out, "--force", "-q"],
+                "5": [*gen, str(slow), "-o", out, "--force", "-q"]}
+        run(cmds["t3"])   # warm the caches
+        times: dict[str, list[tuple[float, float]]] = {k: [] for k in cmds}
+        for _ in range(3):
+            for k, c in cmds.items():
+                times[k].append(run(c))
+        med = {k: (statistics.median(w for w, _ in v), statistics.median(c for _, c in v))
+               for k, v in times.items()}
         from uuvgen.generate import load_inputs
 
         dur = load_inputs(long, imu="none").mission.duration
-        print(f"  Table 3 hour: {a:.2f} s; survey of {dur / 3600:.2f} h: {b:.2f} s; "
-              f"ratio {b / a:.2f} (target < 4)")
-        fast = tmp / "survey-4h-10hz.yaml"
-        fast.write_text(long.read_text().replace("patterns:", "guidance: {autopilot_rate: 10 Hz}\npatterns:"))
-        c = statistics.median(wall([*gen, str(fast), "-o", out, "--force", "-q"]) for _ in range(3))
-        print(f"  the same survey with a 10 Hz autopilot: {c:.2f} s; ratio {c / a:.2f}")
-
+        (wa, ca) = med["t3"]
+        print(f"  Table 3 hour: wall {wa:.2f} s, CPU {ca:.2f} s")
+        for k, label in (("10", "10 Hz autopilot (the default)"), ("5", "5 Hz autopilot")):
+            wb, cb = med[k]
+            print(f"  survey of {dur / 3600:.2f} h, {label}: wall {wb:.2f} s, CPU {cb:.2f} s; "
+                  f"ratio wall {wb / wa:.2f}, CPU {cb / ca:.2f} (target < 4)")
 
 if __name__ == "__main__":
     main()

@@ -130,9 +130,12 @@ def _metrics(traj, flight):
     return closest, rms, max(depth_err), max(overshoot)
 
 
+@pytest.mark.parametrize("rate", ["10 Hz", "5 Hz"])   # the default, and a slower autopilot
 @pytest.mark.parametrize("current, rms_limit", [("", 1.0), ("current: {speed: 0.3 m/s, towards: 90 deg}", 2.0)])
-def test_lawnmower_is_flown_as_planned_and_exactly(tmp_path, current, rms_limit):
-    inputs = load_inputs(_survey(tmp_path, "survey", current), imu="none")
+def test_lawnmower_is_flown_as_planned_and_exactly(tmp_path, current, rms_limit, rate):
+    inputs = load_inputs(_survey(tmp_path, "survey", current, extra=f"guidance: {{autopilot_rate: {rate}}}"),
+                         imu="none")
+    assert inputs.flight.period == pytest.approx(1.0 / float(rate.split()[0]))
     traj = generate(inputs)
     closest, rms, depth_err, overshoot = _metrics(traj, inputs.flight)
     accept = np.array([w.acceptance_radius for w in inputs.flight.route])
@@ -153,6 +156,51 @@ def test_lawnmower_is_exact(tmp_path):
     assert rep["horizontal_m"]["max"] < 0.01
     assert rep["depth_m"]["max"] < 1e-3
     assert max(rep[k]["max"] for k in ("roll_rad", "pitch_rad", "heading_rad")) < 2e-5
+
+
+def test_default_autopilot_rate_is_10_hz(tmp_path):
+    assert load_inputs(_survey(tmp_path, "rate", lines=1), imu="none").flight.period == pytest.approx(0.1)
+
+
+@pytest.mark.parametrize("current", ["", "current: {speed: 0.3 m/s, towards: 90 deg}"])
+def test_loop_commands_are_the_laws(tmp_path, current):
+    """The loop inlines ``law`` (hot loop): at every command segment the yaw-rate command is
+    exactly law.yaw_rate_command of the recorded heading target and the carried heading, and
+    on the first tick of every leg (ILOS integral 0) the heading target is law.los_course of
+    the recorded cross-track error, through law.crab in the current."""
+    from uuvgen.guidance import current_function, law
+    from uuvgen.guidance.flight import Settings, yaw_rate_limit
+
+    inputs = load_inputs(_survey(tmp_path, "laws", current, lines=2), imu="none")
+    f, veh, start = inputs.flight, inputs.vehicle, inputs.mission.start
+    settings = Settings.of(inputs.mission.guidance)
+    rec, tab = f.record, f.table
+    tick = np.searchsorted(rec.t, tab.t)
+    assert np.array_equal(rec.t[tick], tab.t)
+    psi = start.heading + f.motion.yaw.integral0
+    for i in range(len(tab.t)):
+        j = tick[i]
+        lim = yaw_rate_limit(veh, settings, float(tab.speed[i]))
+        assert tab.yaw_rate[i] == law.yaw_rate_command(float(rec.heading_target[j]), float(psi[i]), lim)
+    first = np.flatnonzero(np.diff(rec.waypoint, prepend=-1))   # the first tick of every leg
+    seg = {int(j): i for i, j in enumerate(tick)}
+    route, checked = f.route, 0
+    for j in first:
+        w = int(rec.waypoint[j])
+        if w == 0 or int(j) not in seg:
+            continue
+        p, q = route[w - 1], route[w]
+        alpha = math.atan2(q.east - p.east, q.north - p.north)
+        chi = law.los_course(alpha, float(rec.cross_track[j]), 0.0, settings.lookahead,
+                             settings.integral_gain)
+        if current:
+            i = seg[int(j)]
+            uw = float(f.motion.surge.y0[i]) * math.cos(float(f.motion.pitch.y0[i]))
+            cn, ce = current_function(inputs.mission)
+            chi = law.crab(chi, cn, ce, uw)
+        assert rec.heading_target[j] == chi
+        checked += 1
+    assert checked >= 3
 
 
 def test_flight_is_deterministic_and_recorded(tmp_path):

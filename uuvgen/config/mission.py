@@ -418,7 +418,7 @@ Pattern = Annotated[Lawnmower | Racetrack | ExpandingSquare | DiveProfile,
 class GuidanceSettings(Model):
     """The guidance law and autopilot (manual: guide/plan.md); every key has a default."""
 
-    autopilot_rate: Frequency = Field(5.0, description="command update rate")
+    autopilot_rate: Frequency = Field(10.0, description="command update rate")
     lookahead: Length = Field(20.0, description="LOS lookahead distance Delta")
     integral_gain: float = Field(0.5, ge=0.0, le=10.0,
                                  description="ILOS integral gain kappa (dimensionless)")

@@ -53,7 +53,7 @@ TICK_COLUMNS = ("t", "wp", "xte", "ate", "psi_d", "z_d")
 class Settings:
     """The guidance settings in SI (``config.mission.GuidanceSettings``)."""
 
-    autopilot_rate: float = 5.0
+    autopilot_rate: float = 10.0
     lookahead: float = 20.0
     integral_gain: float = 0.5
     max_yaw_rate: float = math.radians(6.0)
@@ -194,8 +194,9 @@ def _fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rat
     psi0 = start.heading
     lat, lon, depth = start.lat, start.lon, start.depth
     # outputs per tick (segment starts)
-    rows: list[tuple] = []     # per command segment: COLUMNS
-    ticks: list[tuple] = []    # per tick: TICK_COLUMNS
+    # flat, one value after the other (no tuple kept per row: cheaper to fill and to convert)
+    rows: list[float] = []     # per command segment: COLUMNS
+    ticks: list[float] = []    # per tick: TICK_COLUMNS
     limits: dict[float, tuple[float, float]] = {}   # speed -> (yaw-rate limit, pitch limit)
 
     def limits_at(speed: float) -> tuple[float, float]:
@@ -340,15 +341,15 @@ def _fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rat
         z_r += h * dz_r + hh2 * ddz_r
         dz_r = dz_r + h * ddz_r
         dz_r = w_max if dz_r > w_max else -w_max if dz_r < -w_max else dz_r
-        ticks.append((t, i_wp, y_e, s_along, psi_d, z_t))
+        ticks += (t, i_wp, y_e, s_along, psi_d, z_t)
         # --- the tick's command (a new segment only when it changes)
         turning = r_c != 0.0
         roll_trim = trim * speed_c * speed_c
         roll_c = atan(r_c * speed_c / g) + roll_trim
         if th_c != last_th or r_c != last_r or speed_c != last_s:
             last_s, last_r, last_th = speed_c, r_c, th_c
-            rows.append((t, speed_c, r_c, th_c, roll_c, roll_trim, turning, u, du, r, dr, phi,
-                         dphi, th, dth, psi_int))
+            rows += (t, speed_c, r_c, th_c, roll_c, roll_trim, turning, u, du, r, dr, phi,
+                     dphi, th, dth, psi_int)
         # --- advance the channels over the tick (exact), position by Simpson
         s_phi = s_turn if turning else s_rec
         # Step.middle and Step.advance of s_u and s_th, inlined (hot loop)
@@ -431,10 +432,15 @@ def _fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rat
                           "its acceptance radius of the start); expected a route to fly")
     # one conversion of the rows to columns (the values as they are: floats, bools and
     # waypoint indices are exact in float64)
-    cols = dict(zip(COLUMNS, np.array(rows, float).T.copy(), strict=True))
-    rec = dict(zip(TICK_COLUMNS, np.array(ticks, float).T.copy(), strict=True))
+    cols = dict(zip(COLUMNS, _columns(rows, len(COLUMNS)), strict=True))
+    rec = dict(zip(TICK_COLUMNS, _columns(ticks, len(TICK_COLUMNS)), strict=True))
     return _assemble(cols, rec, np.array(closest), np.array(reached, bool), route, end, h, vehicle, start,
                      (surge_d, yaw_d, pitch_d, turn_d, rec_d))
+
+
+def _columns(flat: list[float], width: int) -> np.ndarray:
+    """The rows of ``width`` values laid end to end in ``flat``, as contiguous columns."""
+    return np.fromiter(flat, float, len(flat)).reshape(-1, width).T.copy()
 
 
 def _wheel_over(route: list[Waypoint], i: int, alpha: float, limits_at) -> float:
