@@ -23,7 +23,6 @@ ends.
 
 from __future__ import annotations
 
-import gc
 import math
 from dataclasses import dataclass
 
@@ -119,20 +118,6 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
     """Fly ``route`` from ``start`` (``config.mission.Start``): the commands, the motion and
     the guidance record. ``current(t, depth) -> (north, east)`` m/s or None; ``seabed`` a
     ``sensors.seabed.SeabedModel`` (altitude legs) or None."""
-    # The loop keeps ~10^5 small tuples alive to its end (the commands, the record); none
-    # forms a reference cycle, but the cyclic collector would rescan them over and over (a
-    # quarter of the loop's time at 10 Hz): it is paused while the loop runs.
-    paused = gc.isenabled()
-    gc.disable()
-    try:
-        return _fly(route, start, vehicle, settings, rate_hz, gravity_mps2, current, seabed, source)
-    finally:
-        if paused:
-            gc.enable()
-
-
-def _fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate_hz: float,
-         gravity_mps2: float, current, seabed, source: str) -> Flight:
     n_per = max(1, int(round(rate_hz / settings.autopilot_rate)))
     h = n_per / rate_hz
     lmap = LocalMap(start.lat, start.lon)
