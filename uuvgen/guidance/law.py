@@ -30,6 +30,10 @@
   theta'' = omega_n5^2 (theta_c - theta) - 2 xi_5 omega_n5 theta'), saturated at the pitch
   limit. Altitude mode sets the target from the seabed under the vehicle.
 * Speed: the surge channel's setting is the leg's speed (the channel is its own speed loop).
+
+``flight.fly`` inlines these laws in its per-tick loop with the same arithmetic, operation for
+operation (a call costs as much as the law); tests/test_guidance.py holds the flown commands
+equal to these functions'.
 """
 
 from __future__ import annotations
