@@ -315,6 +315,9 @@ def test_navigate_command_writes_a_scored_artefact_and_its_figure(aided_run):
 @pytest.mark.parametrize("args, words", [
     (["--aiding", "usbl"], "usbl"),                 # a sensor the run does not hold
     (["--initial-error", "sometimes"], "--initial-error"),
+    (["--initial-sigma", "heading=2"], "--initial-sigma"),        # no unit
+    (["--initial-sigma", "yaw=2 deg"], "--initial-sigma"),        # not a name
+    (["--initial-sigma", "depth=-1 m"], "--initial-sigma"),
 ])
 def test_navigate_bad_input_is_one_line_exit_2_no_file(aided_run, args, words):
     d = aided_run
@@ -331,6 +334,25 @@ def test_navigate_takes_sensor_kinds_as_names(aided_run):
     r = _cli("navigate", d / "run.h5", "-o", d / "nav-kinds.h5", "--aiding", "dvl,depth", "--json")
     assert r.returncode == 0, r.stderr
     assert set(json.loads(r.stdout)["nis"]) == {"dvl", "pressure"}
+
+
+def test_initial_sigma_sets_the_prior_and_the_drawn_error(aided_run):
+    """The prior given is the filter's initial covariance (its sigma at the first epoch, before
+    the first update has shrunk the well-observed states, stays at least the given value for
+    the unobserved horizontal position), and the drawn initial error scales with it."""
+    import h5py
+
+    from uuvgen.navigate.setup import parse_prior
+
+    assert parse_prior("heading=2 deg, horizontal=5 m") == pytest.approx(
+        {"heading_rad": math.radians(2.0), "horizontal_m": 5.0})
+    d = aided_run
+    for sig, out in (("horizontal=5 m", "p5.h5"), ("horizontal=50 m", "p50.h5")):
+        r = _cli("navigate", d / "run.h5", "-o", d / out, "--initial-sigma", sig, "-q")
+        assert r.returncode == 0, r.stderr
+    with h5py.File(d / "p5.h5") as a, h5py.File(d / "p50.h5") as b:
+        s5, s50 = a["navigation/sigma"][0, 6], b["navigation/sigma"][0, 6]
+    assert 4.9 < s5 <= 5.01 and 49 < s50 <= 50.1
 
 
 def test_navigate_needs_aiding(tmp_path, make_mission):

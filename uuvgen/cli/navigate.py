@@ -24,6 +24,12 @@ def register(app: typer.Typer) -> None:
                                                "error drawn from the prior (seeded)."),
         seed: int = typer.Option(None, "--seed", help="Seed of the drawn initial error "
                                                       "(default: the run's seed)."),
+        initial_sigma: str = typer.Option(None, "--initial-sigma",
+                                          help="The prior (1 sigma) of the start, e.g. "
+                                               "'heading=2 deg, horizontal=5 m' (names: "
+                                               "roll_pitch, heading, velocity, horizontal, "
+                                               "depth; defaults 0.05 deg, 0.5 deg, 0.05 m/s, "
+                                               "2 m, 0.5 m)."),
         force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
         as_json: bool = typer.Option(False, "--json", help="Print the report as JSON on stdout."),
         quiet: bool = typer.Option(False, "-q", "--quiet", help="Print nothing on success."),
@@ -34,7 +40,10 @@ def register(app: typer.Typer) -> None:
 
           uuvgen navigate run.h5 -o nav.h5
 
-          uuvgen navigate run.h5 -o nav.h5 --aiding dvl,pressure --no-usbl-outlier-gate
+          uuvgen navigate run.h5 -o nav.h5 --aiding dvl,depth --no-usbl-outlier-gate
+
+          uuvgen navigate run.h5 -o nav.h5 --initial-error drawn --initial-sigma 'heading=2 deg'
+
 
           uuvgen evaluate nav.h5 --reference run.h5
 
@@ -48,12 +57,18 @@ def register(app: typer.Typer) -> None:
 
         if initial_error not in ("none", "drawn"):
             raise UsageError(f"--initial-error must be none or drawn (got {initial_error!r})")
+        from uuvgen.navigate.setup import parse_prior
+
+        try:
+            p0 = parse_prior(initial_sigma) if initial_sigma else None
+        except ValueError as exc:
+            raise UsageError(f"--initial-sigma: {exc}") from None
         check_output_path(output, force=force)
         traj = read_trajectory(run)
         use = None if aiding is None else [s.strip() for s in aiding.split(",") if s.strip()]
         result = navigate_trajectory(traj, read_aiding(run), source=str(run), use=use,
                                      usbl_gate=usbl_gate, initial_error=initial_error,
-                                     seed=seed)
+                                     seed=seed, p0=p0)
         write_navigation(output, result, traj.attrs, str(run), force=force)
         rep = result.report
         if as_json:

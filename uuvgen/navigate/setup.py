@@ -54,6 +54,33 @@ DEFAULT_P0 = {"roll_pitch_rad": math.radians(0.05), "heading_rad": math.radians(
 start of a dive: level from the accelerometers, heading from a compass or GNSS, position
 from GNSS at the surface."""
 
+PRIOR_UNITS = {"roll_pitch": ("roll_pitch_rad", "rad"), "heading": ("heading_rad", "rad"),
+               "velocity": ("velocity_mps", "m/s"), "horizontal": ("horizontal_m", "m"),
+               "depth": ("depth_m", "m")}
+"""The names ``parse_prior`` takes, the DEFAULT_P0 key each sets and its SI unit."""
+
+
+def parse_prior(text: str) -> dict[str, float]:
+    """``"heading=2 deg, horizontal=5 m"`` -> DEFAULT_P0 overrides (SI). Names: roll_pitch,
+    heading, velocity, horizontal, depth; each value a quantity with units. ValueError names
+    what is wrong."""
+    from uuvgen.config.units import parse_quantity
+
+    out: dict[str, float] = {}
+    for item in filter(None, (x.strip() for x in text.split(","))):
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep or name not in PRIOR_UNITS:
+            raise ValueError(f"expected NAME=VALUE with NAME one of {', '.join(PRIOR_UNITS)} "
+                             f"(got {item!r})")
+        key, unit = PRIOR_UNITS[name]
+        v = parse_quantity(value.strip(), unit)
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be a positive {unit} quantity (got {value.strip()!r})")
+        out[key] = v
+    return out
+
+
 SENSOR_KINDS = ("dvl", "pressure", "gnss", "usbl", "magnetometer")
 ALIASES = {"depth": "pressure", "compass": "magnetometer", "mag": "magnetometer", "gps": "gnss"}
 """Names ``--aiding`` also takes for a sensor kind (``--aiding dvl,depth``)."""
