@@ -100,6 +100,56 @@ def test_flown_commands_are_the_laav_model(tmp_path):
         np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=0, atol=1e-11)
 
 
+def test_flown_sway_and_heave_are_the_laav_model(tmp_path):
+    """A vehicle with a pivot point, speed-proportional sway and heave: the flown motion's
+    v, w and their rates equal LaavMotion's on the same commands (the truth of a route
+    mission carries the vehicle's sway and heave, not just the paper's [u, 0, 0])."""
+    import yaml
+
+    veh = yaml.safe_load(Path(VEHICLE).read_text())
+    veh["yaw"].update({"pivot": "4 m", "sway": "-0.3 s"})
+    veh["pitch"]["heave"] = 0.05
+    vpath = tmp_path / "sway.vehicle.yaml"
+    vpath.write_text(yaml.safe_dump(veh))
+    mission = _survey(tmp_path, "sway", lines=2).read_text().replace(str(VEHICLE), str(vpath))
+    mpath = tmp_path / "sway.yaml"
+    mpath.write_text(mission)
+    inputs = load_inputs(mpath, imu="none")
+    f = inputs.flight
+    k = len(f.table.t)   # the whole flight: its turns give the sway
+    c = f.table
+    sub = CommandTable(**{name: getattr(c, name)[:k] for name in (
+        "t", "duration", "speed", "rudder", "stern", "yaw_rate", "pitch", "roll", "roll_trim",
+        "turning")})
+    laav = LaavMotion(sub, inputs.vehicle, inputs.mission.start)
+    t = np.linspace(0, c.t[k - 1], 5000)
+    a, b = f.motion.evaluate(t), laav.evaluate(t)
+    assert b.v is not None and np.abs(b.v).max() > 0 and b.w is not None
+    for name in ("v", "dv", "w", "dw"):
+        np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=0, atol=1e-11)
+
+
+def test_a_route_refuses_a_vehicle_with_a_yaw_zero(tmp_path):
+    """The closed loop steps the yaw channel without Eq. 19's zero, so its truth would not be
+    the vehicle's: a one-line error (exit 2), not a silently different vehicle."""
+    import subprocess
+    import sys
+
+    import yaml
+
+    veh = yaml.safe_load(Path(VEHICLE).read_text())
+    veh["yaw"]["zero"] = "2 s"
+    vpath = tmp_path / "zero.vehicle.yaml"
+    vpath.write_text(yaml.safe_dump(veh))
+    mpath = tmp_path / "zero.yaml"
+    mpath.write_text(_survey(tmp_path, "zero", lines=1).read_text().replace(str(VEHICLE),
+                                                                            str(vpath)))
+    r = subprocess.run([sys.executable, "-m", "uuvgen", "generate", str(mpath), "-o",
+                        str(tmp_path / "z.h5")], capture_output=True, text=True)
+    assert r.returncode == 2 and "yaw.zero" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "z.h5").exists()
+
+
 def _metrics(traj, flight):
     """From the truth: closest approach per waypoint, RMS cross-track on the straight parts
     of the survey lines, worst depth error on the lines, worst overshoot past each next line."""

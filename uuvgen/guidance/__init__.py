@@ -64,6 +64,12 @@ def fly_mission(mission, vehicle, gravity_mps2: float, source: str = "mission",
     """(the mission with its flown duration, the ``Flight``) of a route mission."""
     from uuvgen.guidance.checks import check_route
 
+    if vehicle.yaw.zero != 0.0:
+        from uuvgen.errors import ConfigError
+
+        raise ConfigError(f"{source}: waypoints: the vehicle's yaw.zero (Eq. 19's zero, T3 = "
+                          f"{vehicle.yaw.zero:g} s) is not in the guidance's closed loop; fly "
+                          "a route with a vehicle whose yaw.zero is 0")
     settings = Settings.of(mission.guidance)
     seabed = seabed_model(mission, mission_path)
     route = expand(mission)

@@ -152,6 +152,7 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
     lat0, lon0 = lmap.lat0, lmap.lon0
     hh2 = 0.5 * h * h
     k_v, k_w, trim = vehicle.yaw.sway, vehicle.pitch.heave, vehicle.roll.trim
+    x_p = vehicle.yaw.pivot
     zeta5, wn5 = vehicle.pitch.zeta, vehicle.pitch.omega_n
     p_2sw, p_wn2_ = 2.0 * zeta5 * wn5, wn5 * wn5
     g = gravity_mps2
@@ -368,12 +369,12 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
         er1, dr1 = y_c * er + y_s * ar, y_c * dr - y_s * br
         r1 = r_c + er1
         dpsi = r_c * h - (2.0 * y_sig * (er1 - er) + (dr1 - dr)) / y_wn2
-        if k_v or k_w:
+        if k_v or k_w or x_p:
             phi_m, _ = s_phi.middle(phi, dphi, roll_c)
             phi1, dphi1, _ = s_phi.advance(phi, dphi, roll_c)
-            v0 = _vel(u, r, phi, th, psi, k_v, k_w)
-            vm = _vel(u_m, r_m, phi_m, th_m, psi_m, k_v, k_w)
-            v1 = _vel(u1, r1, phi1, th1, psi + dpsi, k_v, k_w)
+            v0 = _vel(u, r, phi, th, psi, k_v, k_w, x_p)
+            vm = _vel(u_m, r_m, phi_m, th_m, psi_m, k_v, k_w, x_p)
+            v1 = _vel(u1, r1, phi1, th1, psi + dpsi, k_v, k_w, x_p)
         else:
             ea = phi - roll_c
             sig_, wn2_ = s_phi.sigma, s_phi.wn2
@@ -384,7 +385,7 @@ def fly(route: list[Waypoint], start, vehicle: Vehicle, settings: Settings, rate
             in_n = h6 * (u * cth * cps + 4.0 * (u_m * cm * cos(psi_m)) + u1 * c1 * cos(p1))
             in_e = h6 * (u * cth * sps + 4.0 * (u_m * cm * sin(psi_m)) + u1 * c1 * sin(p1))
             in_d = h6 * (-u * sth + 4.0 * (-u_m * sin(th_m)) + -u1 * s1)
-        if k_v or k_w:
+        if k_v or k_w or x_p:
             in_n = h6 * (v0[0] + 4.0 * vm[0] + v1[0])
             in_e = h6 * (v0[1] + 4.0 * vm[1] + v1[1])
             in_d = h6 * (v0[2] + 4.0 * vm[2] + v1[2])
@@ -455,9 +456,10 @@ def _radii(lat: float) -> tuple[float, float]:
     return r_n * (1.0 - earth.E2) / w, r_n
 
 
-def _vel(u, r, phi, th, psi, k_v, k_w):
-    """V^n = C_b^n [u, k_v u r, k_w u theta] through the water."""
-    v, w = k_v * u * r, k_w * u * th
+def _vel(u, r, phi, th, psi, k_v, k_w, x_p=0.0):
+    """V^n = C_b^n [u, k_v u r - x_p r, k_w u theta] through the water (the terms of
+    ``model.laav.sway_heave``)."""
+    v, w = k_v * u * r - x_p * r, k_w * u * th
     cr, sr, cp, sp, ch, sh = (math.cos(phi), math.sin(phi), math.cos(th), math.sin(th),
                               math.cos(psi), math.sin(psi))
     return (cp * ch * u + (sr * sp * ch - cr * sh) * v + (cr * sp * ch + sr * sh) * w,
@@ -492,7 +494,8 @@ def _assemble(cols, rec, closest, reached, route, end, h, vehicle, start, dyn) -
                             cols["dphi"], zeros),
         "pitch": TickChannel(t, pitch, [pitch_d], zeros, cols["th"], cols["dth"], zeros),
     }
-    motion = GuidedMotion(table, channels, start.heading, vehicle.yaw.sway, vehicle.pitch.heave)
+    motion = GuidedMotion(table, channels, start.heading, vehicle.yaw.sway, vehicle.pitch.heave,
+                          vehicle.yaw.pivot)
     record = Record(np.asarray(rec["t"]), np.asarray(rec["wp"], np.int64), np.asarray(rec["xte"]),
                     np.asarray(rec["ate"]), np.asarray(rec["psi_d"]), np.asarray(rec["z_d"]),
                     closest, reached)

@@ -2,7 +2,7 @@
 
 ``GuidedMotion`` is ``model.laav.LaavMotion`` for a command table of many short segments:
 the same channels (surge, yaw rate, roll with its turning and recovery dynamics, pitch;
-heading psi0 + int r; sway v = k_v u r, heave w = k_w u theta), the same closed forms, but
+heading psi0 + int r; sway and heave by ``model.laav.sway_heave``), the same closed forms, but
 each channel a ``channels.TickChannel`` built from the states the closed loop carried
 across the ticks (no re-propagation) and evaluated without a loop over segments. A test
 holds the two to agree to rounding on a table both can evaluate.
@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from uuvgen.model.laav import CommandTable
+from uuvgen.model.laav import CommandTable, sway_heave
 from uuvgen.nav.motion import MotionSample, Side
 
 
@@ -22,14 +22,14 @@ class GuidedMotion:
     continuous_rates = True
 
     def __init__(self, commands: CommandTable, channels: dict, heading0: float, k_v: float,
-                 k_w: float):
+                 k_w: float, x_p: float = 0.0):
         self.commands = commands
         self.surge = channels["surge"]
         self.yaw = channels["yaw"]
         self.roll = channels["roll"]
         self.pitch = channels["pitch"]
         self.heading0 = heading0
-        self.k_v, self.k_w = k_v, k_w
+        self.k_v, self.k_w, self.x_p = k_v, k_w, x_p
 
     @property
     def duration(self) -> float:
@@ -51,9 +51,5 @@ class GuidedMotion:
         r, dr, psi = self.yaw.evaluate(t, k)
         phi, dphi, _ = self.roll.evaluate(t, k)
         theta, dtheta, _ = self.pitch.evaluate(t, k)
-        v = dv = w = dw = None
-        if self.k_v != 0.0:
-            v, dv = self.k_v * u * r, self.k_v * (du * r + u * dr)
-        if self.k_w != 0.0:
-            w, dw = self.k_w * u * theta, self.k_w * (du * theta + u * dtheta)
+        v, dv, w, dw = sway_heave(u, du, r, dr, theta, dtheta, self.k_v, self.x_p, self.k_w)
         return MotionSample(u, du, phi, dphi, theta, dtheta, self.heading0 + psi, r, v, dv, w, dw)

@@ -113,6 +113,21 @@ def command_table(mission: Mission, vehicle: Vehicle, gravity_mps2: float,
     return CommandTable(turning=cols["yaw_rate"] != 0.0, **cols)
 
 
+def sway_heave(u, du, r, dr, theta, dtheta, k_v: float, x_p: float, k_w: float):
+    """(v, dv/dt, w, dw/dt) through the water from the channels' values: sway
+    v = k_v u r - x_p r (the speed-proportional term and the pivot point x_p, m), heave
+    w = k_w u theta; None for a velocity whose terms are all zero (the paper's V^b = [u, 0, 0])."""
+    v = dv = w = dw = None
+    if k_v != 0.0:  # sway: v = k_v u r, dv/dt = k_v (u' r + u r')
+        v, dv = k_v * u * r, k_v * (du * r + u * dr)
+    if x_p != 0.0:  # pivot point: v = -x_p r, dv/dt = -x_p r'
+        vp, dvp = -x_p * r, -x_p * dr
+        v, dv = (vp, dvp) if v is None or dv is None else (v + vp, dv + dvp)
+    if k_w != 0.0:  # heave: w = k_w u theta, dw/dt = k_w (u' theta + u theta')
+        w, dw = k_w * u * theta, k_w * (du * theta + u * dtheta)
+    return v, dv, w, dw
+
+
 class LaavMotion:
     """The LAAV channels of a mission, evaluable at any sorted array of times."""
 
@@ -169,12 +184,5 @@ class LaavMotion:
             r, dr, psi = r + self.t3 * dr, dr + self.t3 * ddx, psi + self.t3 * r
         phi, dphi, _ = self.roll.evaluate(t)
         theta, dtheta, _ = self.pitch.evaluate(t)
-        v = dv = w = dw = None
-        if self.k_v != 0.0:  # sway: v = k_v u r, dv/dt = k_v (u' r + u r')
-            v, dv = self.k_v * u * r, self.k_v * (du * r + u * dr)
-        if self.x_p != 0.0:  # pivot point: v = -x_p r, dv/dt = -x_p r'
-            vp, dvp = -self.x_p * r, -self.x_p * dr
-            v, dv = (vp, dvp) if v is None or dv is None else (v + vp, dv + dvp)
-        if self.k_w != 0.0:  # heave: w = k_w u theta, dw/dt = k_w (u' theta + u theta')
-            w, dw = self.k_w * u * theta, self.k_w * (du * theta + u * dtheta)
+        v, dv, w, dw = sway_heave(u, du, r, dr, theta, dtheta, self.k_v, self.x_p, self.k_w)
         return MotionSample(u, du, phi, dphi, theta, dtheta, self.heading0 + psi, r, v, dv, w, dw)
