@@ -176,6 +176,22 @@ def test_error_free_imu_and_aiding_give_the_truth(truth):
     assert np.abs(err[:, 2]).max() < 5e-5     # heading: observable only through turns (rad)
 
 
+def test_gauss_markov_bias_blocks_keep_the_error_free_run_exact(truth):
+    """With a Gauss-Markov bias in the spec the filter has 21 states (the GM blocks decay
+    with their correlation time between epochs); on error-free data it still gives the truth
+    to millimetres (1.1 mm over 300 s measured: the wider bias model follows the INS's own
+    truncation residuals a little more than the 15-state filter, 0.1 mm, does)."""
+    traj = truth[0]
+    noise = ProcessNoise(Z3 + 1e-8, Z3 + 1e-6, Z3, Z3, Z3 + 1e-7, Z3 + 1e-4, Z3 + 300.0,
+                         Z3 + 600.0)
+    assert noise.dim == 21
+    p0 = np.concatenate([P0, [1e-7] * 3, [1e-4] * 3])
+    res = _run(traj, _aiding_from_truth(traj.nav), noise, p0)
+    assert res.dim == 21 and res.sigma.shape[1] == 21
+    err = cons.error_states(res, traj.nav, np.arange(len(res.t)))
+    assert np.hypot(err[:, 6], err[:, 7]).max() < 2e-3 and np.abs(err[:, 8]).max() < 1e-4
+
+
 def _paper_noise():
     g = 9.80665
     return (ProcessNoise(Z3 + math.radians(0.001) / 60, Z3 + 10e-6 * g, *(Z3,) * 6),

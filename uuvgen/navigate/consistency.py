@@ -21,7 +21,7 @@ from scipy.stats import chi2
 
 from uuvgen.nav import earth
 from uuvgen.nav.rotation import dcm_nb
-from uuvgen.navigate.errorstate import ATT, POS, VEL
+from uuvgen.navigate.errorstate import ATT, POS, VEL, attitude_error
 
 NAV_DIM = 9
 CONFIDENCE = 0.95
@@ -37,9 +37,7 @@ def error_states(est, truth, index: np.ndarray) -> np.ndarray:
     out[:, POS.start + 1] = (est.lon[index] - truth.lon[index]) * (r_n + h) * np.cos(truth.lat[index])
     out[:, POS.start + 2] = est.depth[index] - truth.depth[index]
     out[:, VEL] = est.vel_n[index] - truth.vel_n[index]
-    e = np.einsum("kij,klj->kil", dcm_nb(est.att[index]), dcm_nb(truth.att[index]))
-    out[:, ATT] = -0.5 * np.stack([e[:, 2, 1] - e[:, 1, 2], e[:, 0, 2] - e[:, 2, 0],
-                                   e[:, 1, 0] - e[:, 0, 1]], -1)   # errorstate.attitude_error
+    out[:, ATT] = attitude_error(dcm_nb(est.att[index]), dcm_nb(truth.att[index]))
     return out
 
 

@@ -107,28 +107,33 @@ class ErrorModel:
     """F and G Q G^T of the error dynamics (module doc) for one IMU's noise; the constant
     blocks are built once, the state-dependent ones at each call."""
 
-    def __init__(self, noise: ProcessNoise, gravity_gradient: float, extra: int = 0):
+    def __init__(self, noise: ProcessNoise, gravity_gradient: float,
+                 extra_q: tuple[float, ...] = ()):
+        """``extra_q``: one entry per sensor-error state appended after the IMU's: the density
+        of its random walk (its unit^2/s; 0 for a random constant)."""
         self.noise = noise
-        self.dim = dim = noise.dim + extra   # extra states (sensor errors) are random constants
+        self.dim = dim = noise.dim + len(extra_q)
         self.gravity_gradient = gravity_gradient
         f = np.zeros((dim, dim))
         f[POS, VEL] = np.eye(3)
         if noise.dim == 21:
-            f[GYRO_GM, GYRO_GM] = np.diag(_inverse_or_zero(noise.tc_gyro) * -1.0)
-            f[ACCEL_GM, ACCEL_GM] = np.diag(_inverse_or_zero(noise.tc_accel) * -1.0)
+            f[GYRO_GM, GYRO_GM] = np.diag(inverse_or_zero(noise.tc_gyro) * -1.0)
+            f[ACCEL_GM, ACCEL_GM] = np.diag(inverse_or_zero(noise.tc_accel) * -1.0)
         self._f0 = f
         q = np.zeros((dim, dim))
         q[GYRO, GYRO] = np.diag(noise.rrw ** 2)
         q[ACCEL, ACCEL] = np.diag(noise.arrw ** 2)
         if noise.dim == 21:
-            q[GYRO_GM, GYRO_GM] = np.diag(2.0 * noise.gm_gyro ** 2 * _inverse_or_zero(noise.tc_gyro))
+            q[GYRO_GM, GYRO_GM] = np.diag(2.0 * noise.gm_gyro ** 2 * inverse_or_zero(noise.tc_gyro))
             q[ACCEL_GM, ACCEL_GM] = np.diag(2.0 * noise.gm_accel ** 2
-                                            * _inverse_or_zero(noise.tc_accel))
+                                            * inverse_or_zero(noise.tc_accel))
         # white noise equal on the three axes is invariant under C_b^n: C a^2 I C^T = a^2 I
         self._isotropic = bool(np.all(noise.arw == noise.arw[0]) and np.all(noise.vrw == noise.vrw[0]))
         if self._isotropic:
             q[ATT, ATT] = np.eye(3) * noise.arw[0] ** 2
             q[VEL, VEL] = np.eye(3) * noise.vrw[0] ** 2
+        for j, qj in enumerate(extra_q):
+            q[noise.dim + j, noise.dim + j] = qj
         self._q0 = q
 
     def system(self, lat: float, height_m: float, vel_n, c_bn: np.ndarray, f_n) -> np.ndarray:
@@ -189,25 +194,12 @@ class ErrorModel:
         return q
 
 
-def _inverse_or_zero(x: np.ndarray) -> np.ndarray:
+def inverse_or_zero(x: np.ndarray) -> np.ndarray:
+    """1 / x where x > 0, else 0 (a correlation time of 0: no Gauss-Markov term)."""
     x = np.asarray(x, float)
     out = np.zeros_like(x)
     np.divide(1.0, x, out=out, where=x > 0)
     return out
-
-
-def system_matrix(dim: int, lat: float, height_m: float, vel_n, c_bn: np.ndarray, f_n,
-                  noise: ProcessNoise, gravity_gradient: float) -> np.ndarray:
-    """F of the error dynamics (module doc) at a state; ``gravity_gradient`` is dg_D/dr_D
-    (1/s^2): 2 g / R, or 0 for constant gravity."""
-    assert dim == noise.dim
-    return ErrorModel(noise, gravity_gradient).system(lat, height_m, vel_n, c_bn, f_n)
-
-
-def noise_matrix(dim: int, c_bn: np.ndarray, noise: ProcessNoise) -> np.ndarray:
-    """G Q G^T: the continuous process noise in the error state (per second)."""
-    assert dim == noise.dim
-    return ErrorModel(noise, 0.0).noise_density(c_bn)
 
 
 def discretise(f: np.ndarray, q: np.ndarray, interval_s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -219,6 +211,8 @@ def discretise(f: np.ndarray, q: np.ndarray, interval_s: float) -> tuple[np.ndar
 
 
 def attitude_error(c_bn_est: np.ndarray, c_bn_true: np.ndarray) -> np.ndarray:
-    """phi with C~ = (I - [phi x]) C: the attitude error of an estimate (rad, n frame)."""
-    e = c_bn_est @ c_bn_true.T   # = I - [phi x] to first order
-    return -0.5 * np.array([e[2, 1] - e[1, 2], e[0, 2] - e[2, 0], e[1, 0] - e[0, 1]])
+    """phi with C~ = (I - [phi x]) C: the attitude error of an estimate (rad, n frame), for
+    one pair of matrices (3, 3) or stacks of them (..., 3, 3)."""
+    e = c_bn_est @ np.swapaxes(c_bn_true, -1, -2)   # = I - [phi x] to first order
+    return -0.5 * np.stack([e[..., 2, 1] - e[..., 1, 2], e[..., 0, 2] - e[..., 2, 0],
+                            e[..., 1, 0] - e[..., 0, 1]], -1)

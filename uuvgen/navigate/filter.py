@@ -38,6 +38,7 @@ from uuvgen.navigate.errorstate import (
     ProcessNoise,
     discretise,
     earth_rates,
+    inverse_or_zero,
 )
 
 KINDS = ("dvl", "depth", "fix", "horizontal_fix", "heading")
@@ -143,11 +144,10 @@ class ReferenceFilter:
         self.bias_g_gm = np.zeros(3)
         self.bias_a_gm = np.zeros(3)
         self.gate_probability = gate_probability
+        walks = extra_noise or {}   # random-walk densities of sensor errors
         self.model = ErrorModel(noise, 0.0 if gravity_model == "constant" else
-                                2.0 * gravity_constant / earth.A_M, len(extra))
-        for name, q in (extra_noise or {}).items():   # random-walk densities of sensor errors
-            i = self.extra[name]
-            self.model._q0[i, i] = q
+                                2.0 * gravity_constant / earth.A_M,
+                                tuple(float(walks.get(name, 0.0)) for name in extra))
         self._decay: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._chi2: dict[int, float] = {}
         self._last_rate = np.zeros(3)   # bias-corrected w_ib^b at the current sample (rad/s)
@@ -170,8 +170,8 @@ class ReferenceFilter:
         self.p = phi @ self.p @ phi.T + qd
         if self.noise.dim == 21:   # the Gauss-Markov estimates decay with their correlation time
             if n not in self._decay:
-                self._decay[n] = (np.exp(-interval * _inv(self.noise.tc_gyro)),
-                                  np.exp(-interval * _inv(self.noise.tc_accel)))
+                self._decay[n] = (np.exp(-interval * inverse_or_zero(self.noise.tc_gyro)),
+                                  np.exp(-interval * inverse_or_zero(self.noise.tc_accel)))
             dg, da = self._decay[n]
             self.bias_g_gm *= dg
             self.bias_a_gm *= da
@@ -234,7 +234,7 @@ class ReferenceFilter:
         z = a.z[j]
         cov = a.cov_at(j)
         if a.kind == "dvl":
-            w_ie, w_en = _w_in(self.ins.lat, -self.ins.depth, self.ins.vel)
+            w_ie, w_en, _, _ = earth_rates(self.ins.lat, -self.ins.depth, self.ins.vel)
             w_nb = self._last_rate - c_bn.T @ (w_ie + w_en)
             v_n = np.asarray(self.ins.vel)
             kv = min(max(int(round((a.t_valid[j] - self.t0) / self.dt)), 0), k)
@@ -286,17 +286,6 @@ class ReferenceFilter:
         tau = (self.t0 + k * self.dt) - float(a.t_valid[j])
         fn = meas.position_fix if a.kind == "fix" else meas.horizontal_fix
         return fn(self.dim, c_bn, off, a.lever_b, tau, cov)
-
-
-def _inv(x: np.ndarray) -> np.ndarray:
-    out = np.zeros_like(x, dtype=float)
-    np.divide(1.0, x, out=out, where=x > 0)
-    return out
-
-
-def _w_in(lat: float, height_m: float, vel):
-    w_ie, w_en, _, _ = earth_rates(lat, height_m, vel)
-    return w_ie, w_en
 
 
 def run(dtheta: np.ndarray, dv: np.ndarray, dt: float, t0: float, init, p0_sigma: np.ndarray,
