@@ -12,8 +12,8 @@ import sys
 import h5py
 import numpy as np
 import pytest
-import yaml
-from helpers import MISSIONS, VEHICLES
+from helpers import MISSIONS
+from helpers.sensor_suites import mounting_free_suite
 
 from uuvgen.io.aiding import read_aiding
 from uuvgen.io.export.frames import psins_dcm
@@ -27,18 +27,6 @@ T0, T1 = 100.0, 1150.0       # the window: the end of the first surface run to t
 def uuvgen(*args):
     return subprocess.run([sys.executable, "-m", "uuvgen", *map(str, args)], capture_output=True,
                           text=True)
-
-
-def mounting_free_suite(path):
-    """remus100.yaml with every lever arm, misalignment and latency zero (noise kept)."""
-    suite = yaml.safe_load((VEHICLES / "sensors" / "remus100.yaml").read_text())
-    for spec in suite.values():
-        if isinstance(spec, dict):
-            spec.update(lever_arm=["0 m"] * 3, latency="0 s")
-            if "misalignment" in spec:
-                spec["misalignment"] = ["0 deg"] * 3
-    path.write_text(yaml.safe_dump(suite))
-    return path
 
 
 def _export(tmp, name, *gen_args):

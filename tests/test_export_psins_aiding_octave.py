@@ -19,23 +19,11 @@ import sys
 from pathlib import Path
 
 import pytest
-import yaml
-from helpers import MISSIONS, ROOT, VEHICLES
+from helpers import MISSIONS, ROOT
+from helpers.sensor_suites import mounting_free_suite
 
 pytest.importorskip("gsw", reason="the sensors extra (gsw) is not installed: pip install 'uuvgen[sensors]'")
 pytest.importorskip("pygeomag", reason="the sensors extra (pygeomag) is not installed")
-
-
-def mounting_free_suite(path):
-    """remus100.yaml with every lever arm, misalignment and latency zero (noise kept)."""
-    suite = yaml.safe_load((VEHICLES / "sensors" / "remus100.yaml").read_text())
-    for spec in suite.values():
-        if isinstance(spec, dict):
-            spec.update(lever_arm=["0 m"] * 3, latency="0 s")
-            if "misalignment" in spec:
-                spec["misalignment"] = ["0 deg"] * 3
-    path.write_text(yaml.safe_dump(suite))
-    return path
 
 
 @pytest.fixture(scope="module")
