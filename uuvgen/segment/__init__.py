@@ -3,8 +3,9 @@ plane segments, and the mission plan they imply.
 
 ``TrialSegmenter(...).fit(trajectory)`` ties the three; ``infer_plan`` turns its
 ``segments_`` into a `generate` mission (a :class:`Plan` holding a validated ``Mission``).
-Import cost is small: scikit-learn is loaded only when a plane is clustered, pydantic when
-a plan is validated.
+Import cost is small: pydantic is loaded only when a plan is validated (OPTICS is
+``uuvgen.segment.reachability``, not scikit-learn's estimator, whose import alone takes a
+second).
 """
 
 from uuvgen.segment.gpr import SPEED_LABELS, SpeedChangePoints, predictive_stats

@@ -20,7 +20,8 @@ angle in the vertical plane. For one plane, :class:`PlaneSegmenter` does:
    a straight window a turn in under 0.3 % of windows. The level step (below) is likewise
    at least three of those standard deviations (``level_``). The RDP tolerance is twice
    the threshold, never under four times the feature's noise.
-3. **OPTICS** (scikit-learn) on the window features. The clusters are extracted from the
+3. **OPTICS** (``uuvgen.segment.reachability``: scikit-learn's ordering and labels, for one
+   dimension) on the window features. The clusters are extracted from the
    reachability ordering DBSCAN-style at ``eps`` (in threshold units): windows whose
    features chain within ``eps`` thresholds of each other, through at least
    ``min_samples`` neighbours, form one motion state. (The paper does not say how the
@@ -72,6 +73,7 @@ import numpy as np
 
 from uuvgen._estimator import ParamsMixin
 from uuvgen.data import euler_rates
+from uuvgen.segment.reachability import optics_dbscan
 
 HORIZONTAL_LABELS = ("straight", "turn_port", "turn_starboard")
 VERTICAL_LABELS = ("level", "dive", "climb")
@@ -338,11 +340,8 @@ class PlaneSegmenter(ParamsMixin):
         clusters = np.full(k, -1, dtype=np.int64)
         min_samples = int(self.min_samples)
         if k > min_samples:
-            from sklearn.cluster import OPTICS
-
-            model = OPTICS(min_samples=min_samples, cluster_method="dbscan", eps=self.eps,
-                           max_eps=max(4.0 * self.eps, 1.0))
-            clusters = model.fit(x[:, None]).labels_.astype(np.int64)
+            clusters = optics_dbscan(x, min_samples, eps=self.eps,
+                                     max_eps=max(4.0 * self.eps, 1.0))
         self.clusters_ = clusters
         self.cluster_means_ = {}
         thr = self.threshold_
