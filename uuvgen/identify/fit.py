@@ -23,8 +23,11 @@ from uuvgen.identify.objectives import ChannelProblem, polish_with_onsets
 from uuvgen.identify.spans import Spans
 from uuvgen.model.params import SIGNALS, channel_key
 
-#: the global search sees at most this many samples per second (the polish sees all)
-GLOBAL_RATE_HZ = 2.0
+#: the global search sees at most this many samples per second (the polish and the onset
+#: refinement see all): 1 Hz, the rate of the 1-Hz logs, which identify as well as 10-Hz
+#: ones. On trial G's 10-Hz window 2 Hz took 2 s longer and moved the vehicle in its 6th
+#: digit; the walkthrough's hit rates and RMSE are unchanged on G, A and K
+GLOBAL_RATE_HZ = 1.0
 #: a searched parameter within this of its bound (unit cube) is "at the bound"
 AT_BOUND = 1e-3
 #: a channel whose model explains less than this share of its signal's variance is noted
