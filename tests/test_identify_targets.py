@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 import yaml
 from helpers.identify_synth import KNOWN, generated
 
@@ -93,3 +94,34 @@ def test_retargeted_speed_settings_are_the_commanded_ones(tmp_path):
     # switch and the setting absorbs it; the plan started 0.1 m/s off everywhere
     assert np.median(np.abs(err)) < 0.002, err
     assert np.max(np.abs(err)) < 0.02, err
+
+
+def test_a_speed_setting_inside_a_hard_deceleration_stays_flyable(monkeypatch):
+    """A 2-s plan segment cut into a speed drop the vehicle's lag cannot follow (the trial
+    falls from 2.5 to 1.0 m/s at once): free least squares gives that segment a setting
+    below zero (a plan no vehicle can fly, its yaw gain 0 there: trial A in a 0.5 m/s
+    current). The bounded fit keeps it at half the slowest speed flown in the segment and
+    the settings around it where the trial holds them."""
+    from types import SimpleNamespace
+
+    from uuvgen.identify.targets import _fit_speeds, _Samples, _setting_floor, _Span
+    from uuvgen.model.channel import Dynamics
+
+    t = np.arange(0.0, 200.0, 1.0)
+    speed = np.where(t < 60.0, 2.5, 1.0)
+    obs = _Samples(t=t, psi=np.zeros_like(t), rate=np.zeros_like(t), theta=np.zeros_like(t),
+                   depth=np.zeros_like(t), speed=speed)
+    span = _Span(np.array([0.0, 60.0, 62.0]), 200.0, SimpleNamespace(speed=2.5))
+    surge = Dynamics(1.0, 0.1)                       # a 10-s lag: slower than the drop
+    w = {"speed": 0.2, "distance": 250.0}
+    floor = _setting_floor(obs, span)
+    np.testing.assert_allclose(floor, [1.25, 0.5, 0.5])  # half the slowest speed flown in each
+    speeds = _fit_speeds(surge, obs, span, np.array([2.5, 1.0, 1.0]), w, 1e-4)
+    assert np.all(speeds >= floor - 1e-12)
+    assert speeds[1] == pytest.approx(floor[1], abs=1e-9)    # the bound holds it
+    assert 0.9 < speeds[2] < 1.1
+    # unbounded, the same problem puts the short segment below zero
+    from uuvgen.identify import targets
+
+    monkeypatch.setattr(targets, "_setting_floor", lambda obs, span: np.full(3, -np.inf))
+    assert _fit_speeds(surge, obs, span, np.array([2.5, 1.0, 1.0]), w, 1e-4)[1] < 0.0

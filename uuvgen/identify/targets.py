@@ -95,17 +95,24 @@ def _basis(dyn: Dynamics, t: np.ndarray, starts: np.ndarray, end: float, zero: f
 
 
 def _solve(blocks: list[tuple[np.ndarray, np.ndarray, float]], prior: np.ndarray,
-           ridge: float, scale: float) -> np.ndarray:
+           ridge: float, scale: float, lower: np.ndarray | None = None) -> np.ndarray:
     """Least squares of stacked (A, b, weight) blocks plus a ridge toward ``prior``: a
     target ``scale`` away from its prior costs as much as ``ridge`` times the samples at
-    one weight each."""
+    one weight each. With ``lower``, the targets are bounded below (bounded least squares,
+    ``scipy.optimize.lsq_linear``, when the free solution crosses a bound)."""
     rows_a = [a / w for a, b, w in blocks]
     rows_b = [b / w for a, b, w in blocks]
     n = sum(len(b) for b in rows_b)
     lam = math.sqrt(ridge * n) / scale
     rows_a.append(np.eye(len(prior)) * lam)
     rows_b.append(prior * lam)
-    sol, *_ = np.linalg.lstsq(np.vstack(rows_a), np.concatenate(rows_b), rcond=None)
+    a_all, b_all = np.vstack(rows_a), np.concatenate(rows_b)
+    sol, *_ = np.linalg.lstsq(a_all, b_all, rcond=None)
+    if lower is not None and np.any(sol < lower):
+        from scipy.optimize import lsq_linear
+
+        sol = lsq_linear(a_all, b_all, bounds=(lower, np.inf), method="bvls").x
+        sol = np.maximum(sol, lower)
     return sol
 
 
@@ -226,10 +233,35 @@ def _samples(trajectory: Trajectory, span: _Span, max_rate_hz: float,
                     depth=np.asarray(nav.depth, float)[idx], speed=speed)
 
 
+#: a retargeted speed setting is at least this share of the slowest speed flown in its
+#: segment (and never below ``MIN_SETTING_MPS``)
+SETTING_FLOOR_SHARE = 0.5
+MIN_SETTING_MPS = 0.01
+
+
+def _setting_floor(obs: _Samples, span: _Span) -> np.ndarray:
+    """Per plan segment, the least speed setting the fit may give: ``SETTING_FLOOR_SHARE``
+    of the slowest speed through the water flown over the segment (m/s).
+
+    Without it the least squares can drive the setting of a short segment inside a hard
+    deceleration to zero or below (the lag cannot follow the trial otherwise), and a
+    setting of 0 with a yaw-rate target is a plan no vehicle can fly (its yaw gain is 0):
+    seen on trial A in a 0.5 m/s current. A setting this far under the speed flown is
+    already the fit's way of saying "slow down now"; the bound keeps it physical."""
+    ends = np.r_[span.starts[1:], span.end]
+    floor = np.empty(len(span.starts))
+    last = len(ends) - 1
+    for k, (a, b) in enumerate(zip(span.starts, ends, strict=True)):
+        sel = (obs.t >= a - 1e-9) & ((obs.t < b - 1e-9) | (k == last))
+        flown = obs.speed[sel] if sel.any() else np.interp([0.5 * (a + b)], obs.t, obs.speed)
+        floor[k] = max(SETTING_FLOOR_SHARE * float(np.min(flown)), MIN_SETTING_MPS)
+    return floor
+
+
 def _fit_speeds(surge: Dynamics, obs: _Samples, span: _Span, prior: np.ndarray,
                 w: dict[str, float], ridge: float) -> np.ndarray:
-    """Speed settings (m/s, >= 0): the surge channel is linear in them too (from its
-    initial state); fitted to the speed and the distance run."""
+    """Speed settings (m/s, > 0, at least ``_setting_floor``): the surge channel is linear
+    in them too (from its initial state); fitted to the speed and the distance run."""
     t, starts = obs.t, span.starts
     free_u, _, free_ui = PiecewiseChannel(starts, np.zeros(len(starts)), [surge] * len(starts),
                                           State(span.start.speed, 0.0)).evaluate(t)
@@ -239,8 +271,9 @@ def _fit_speeds(surge: Dynamics, obs: _Samples, span: _Span, prior: np.ndarray,
     integ = integ - integ[0]
     free_ui = free_ui - free_ui[0]
     speeds = _solve([(val, obs.speed - free_u, w["speed"]),
-                     (integ, dist_obs - free_ui, w["distance"])], prior, ridge, w["speed"])
-    return np.maximum(speeds, 0.0)
+                     (integ, dist_obs - free_ui, w["distance"])], prior, ridge, w["speed"],
+                    lower=_setting_floor(obs, span))
+    return speeds
 
 
 def _fit_yaw_rates(yaw: Dynamics, obs: _Samples, span: _Span, prior: np.ndarray,
