@@ -138,3 +138,27 @@ def test_identify_speed_is_through_the_water_when_u_is_not_logged(which, steady,
     # a logged current is the check, never the input: a wrong one changes nothing
     trial.nav.current_n = np.full((len(trial.nav.t), 3), 5.0)
     np.testing.assert_array_equal(channel_signals(trial, 0, len(trial.nav.t))[0]["speed"].y, u)
+
+
+@pytest.mark.parametrize("frame", ["over ground", "through the water"])
+def test_identify_speed_is_through_the_water_whichever_frame_the_logged_u_is_in(frame, steady):
+    """A trial logging u: over ground (vel_b = C_n^b vel_n, as a bottom-tracking DVL or
+    trial K logs it) the current's part along the body axis is removed; through the water
+    (the generator's own /nav/vel_b) it is used as it is. Either way identify's speed is
+    the surge through the water within the noise (the logged u over ground is off by up
+    to the 0.25 m/s current)."""
+    from uuvgen.identify.signals import channel_signals
+    from uuvgen.nav.rotation import apply_t, dcm_nb
+
+    clean, noisy = steady
+    u_true = clean.nav.vel_b[:, 0]
+    trial = copy.deepcopy(noisy)
+    if frame == "over ground":
+        trial.nav.vel_b = apply_t(dcm_nb(trial.nav.att), trial.nav.vel_n)
+        assert np.abs(trial.nav.vel_b[:, 0] - u_true)[u_true > 1.0].max() > 0.2
+    sig, notes = channel_signals(trial, 0, len(trial.nav.t))
+    moving = u_true > 1.0
+    err = (sig["speed"].y - u_true)[moving]
+    assert np.sqrt(np.mean(err**2)) < 0.03
+    assert abs(np.mean(err)) < 0.005
+    assert any(f"the logged u is {frame}" in n for n in notes), notes
