@@ -1,7 +1,10 @@
 """From a study to a plan: every run's seed and drawn values, and the truths they share.
 
 Runs whose mission, vehicle and current are the same (no truth-changing draw, or equal
-ones) share one truth: it is computed once and every such run only adds its IMU noise.
+ones) share one truth: it is computed once and every such run only adds its IMU noise and,
+with a sensor suite, its aiding sensors' measurements (drawn in the worker from the run's
+noise seed, like ``uuvgen generate --sensors SUITE --seed SEED``: a sensor samples the
+truth, its mounting included, and never changes it).
 Everything here is decided before any work starts, from the study alone, so the plan (and
 the runs) are the same on any number of workers. Every drawn input is validated here: a
 draw the input's model refuses is an error naming the run and the key, before any work.
@@ -19,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from uuvgen.batch.draws import Sampler, key_stream, noise_seed
-from uuvgen.batch.study import INITIAL, Distribution, Study, truth_key
+from uuvgen.batch.study import INITIAL, SENSOR_SPECS, Distribution, Study, truth_key
 from uuvgen.config.imu import ImuSpec
 from uuvgen.config.limits import shown_path
 from uuvgen.config.loader import load, read_yaml
@@ -56,6 +59,10 @@ class RunSpec:
     imu_yaml: str
     draws: dict[str, Any]     # every drawn value (inputs' form; initial errors in SI)
     initial: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+    sensors: Any = None       # the run's SensorSuite (None: no aiding sensors)
+    sensors_file: str = ""
+    sensors_yaml: str = ""
+    context: Any = None       # uuvgen.sensors.Context of its truth (the seed is the run's)
 
 
 @dataclass
@@ -67,6 +74,7 @@ class Plan:
     missions: list[str]
     truths: list[TruthSpec]
     runs: list[RunSpec]
+    navigate: dict[str, Any] | None = None   # the filter's settings (batch.navigation.settings)
 
     def run_names(self) -> list[str]:
         return [r.name for r in self.runs]
@@ -135,6 +143,9 @@ def make_plan(study: Study, source: str | Path, text: str) -> Plan:
     imu_override = study.imu
     if imu_override is not None and imu_override.lower() != "none":
         imu_override = str(_resolve(src, imu_override))
+    sensors_override = study.sensors
+    if sensors_override is not None and sensors_override.lower() != "none":
+        sensors_override = str(_resolve(src, sensors_override))
 
     imu_files: dict[str, tuple[dict, str]] = {}
 
@@ -158,16 +169,26 @@ def make_plan(study: Study, source: str | Path, text: str) -> Plan:
     truths: list[TruthSpec] = []
     runs: list[RunSpec] = []
     width = max(6, len(str(study.runs * len(missions) - 1)))
+    suites: dict[str, tuple[dict, str]] = {}
     for m, mpath in enumerate(missions):
-        base = load_inputs(mpath, vehicle=vehicle_path, imu="none", rate_hz=study.rate)
+        base = load_inputs(mpath, vehicle=vehicle_path, imu="none", rate_hz=study.rate,
+                           sensors=sensors_override)
         mdata, _ = read_yaml(base.mission_path)
         vdata, _ = read_yaml(base.vehicle_path)
         mission_imu = imu_override if imu_override is not None else (
             str(_resolve(Path(mpath), base.mission.imu)) if base.mission.imu else None)
+        spath = base.sensors_path
+        if spath is not None and spath not in suites:
+            suites[spath] = read_yaml(spath)
+        sdoc = suites[spath] if spath is not None else None
+        _check_sensor_keys(where, keys, sdoc, spath, base.mission_path)
         samplers = {k: _sampler(where, k, study.vary[k], mdata, vdata,
-                                imu_doc(mission_imu)[0]) for k in keys if k != "imu"}
+                                imu_doc(mission_imu)[0], sdoc[0] if sdoc else {})
+                    for k in keys if k != "imu"}
         by_truth: dict[str, int] = {}
         imu_cache: dict[str, tuple[ImuSpec, str]] = {}
+        suite_cache: dict[str, tuple[Any, str]] = {}
+        contexts: dict[int, Any] = {}
         for j in range(study.runs):
             draws: dict[str, Any] = {}
             initial: dict[str, tuple[float, float, float]] = {}
@@ -183,6 +204,9 @@ def make_plan(study: Study, source: str | Path, text: str) -> Plan:
                     vec = v * 3 if len(v) == 1 else v
                     initial[k.split(".", 1)[1]] = (vec[0], vec[1], vec[2])
                     draws[k] = list(vec)
+                elif k.startswith("sensors.") and s.axes == 3 and not isinstance(
+                        s.as_input(v), list):
+                    draws[k] = [s.as_input(v)] * 3   # a sensor's vector term is a list of three
                 else:
                     draws[k] = s.as_input(v)
             for p, sd in spread:
@@ -201,22 +225,96 @@ def make_plan(study: Study, source: str | Path, text: str) -> Plan:
             if ikey not in imu_cache:
                 imu_cache[ikey] = _imu(imu_doc(ifile), idraws, where, j)
             spec, iyaml = imu_cache[ikey]
+            truth = truths[by_truth[tkey]]
+            suite, syaml, ctx = None, "", None
+            if sdoc is not None:
+                sdraws = {k: v for k, v in draws.items() if k.startswith("sensors.")}
+                skey = _canonical(sdraws)
+                if skey not in suite_cache:
+                    suite_cache[skey] = _suite(sdoc, sdraws, where, j)
+                suite, syaml = suite_cache[skey]
+                if truth.index not in contexts:
+                    from uuvgen.sensors import context
+
+                    contexts[truth.index] = context(truth.inputs.mission,
+                                                    truth.inputs.mission_path)
+                ctx = contexts[truth.index]
+                if sdraws:
+                    _check_timing(suite, truth.inputs.mission, where, j)
             rid = m * study.runs + j
             runs.append(RunSpec(run=rid, index=j, mission=m, name=f"run-{rid:0{width}d}.h5",
                                 truth=by_truth[tkey],
                                 seed=noise_seed(study.seed, j, study.seeds), imu=spec,
                                 imu_file=ifile or "none", imu_yaml=iyaml, draws=draws,
-                                initial=initial))
-    digest = hashlib.sha256(_canonical(study.model_dump(mode="json")).encode()).hexdigest()
-    return Plan(study, str(src), text, digest, missions, truths, runs)
+                                initial=initial, sensors=suite, sensors_file=spath or "",
+                                sensors_yaml=syaml, context=ctx))
+    dump = study.model_dump(mode="json")
+    for key in ("sensors", "navigate"):   # absent keys leave the digest of older studies
+        if dump.get(key) is None:
+            dump.pop(key, None)
+    digest = hashlib.sha256(_canonical(dump).encode()).hexdigest()
+    plan = Plan(study, str(src), text, digest, missions, truths, runs)
+    if study.navigate is not None:
+        from uuvgen.batch.navigation import settings
+
+        plan.navigate = settings(study.navigate, plan, where)
+    return plan
+
+
+def _check_sensor_keys(where: str, keys: list[str], sdoc: tuple[dict, str] | None,
+                       spath: str | None, mission_path: str) -> None:
+    """A varied sensor term needs a suite that has the sensor."""
+    for k in keys:
+        if not k.startswith("sensors."):
+            continue
+        sensor = k.split(".")[1]
+        if sdoc is None:
+            raise ConfigError(f"{where}: vary.{k}: the runs of {shown_path(mission_path)} have no "
+                              "sensor suite (give sensors: FILE in the study or the mission)")
+        if not isinstance(sdoc[0].get(sensor), dict):
+            have = [n for n in SENSOR_SPECS if isinstance(sdoc[0].get(n), dict)]
+            raise ConfigError(f"{where}: vary.{k}: the suite {shown_path(spath or '')} has no "
+                              f"{sensor} (it has: {', '.join(have) or 'no sensor'})")
+
+
+def _suite(doc: tuple[dict, str], sdraws: dict, where: str, j: int) -> tuple[Any, str]:
+    """The run's sensor suite: the file's, with its drawn terms."""
+    from uuvgen.config.loader import validate
+    from uuvgen.config.sensors import SensorSuite
+
+    data, text = doc
+    if not sdraws:
+        return SensorSuite.model_validate(data), text
+    import yaml
+
+    d = copy.deepcopy(data)
+    for k, v in sdraws.items():
+        _set(d, k.split(".")[1:], v)
+    suite = validate(SensorSuite, d, f"{where}: run {j}: drawn sensors")
+    return suite, "# drawn by uuvgen batch\n" + yaml.safe_dump(d, sort_keys=False)
+
+
+def _check_timing(suite: Any, mission: Mission, where: str, j: int) -> None:
+    """A drawn rate or offset must fit the mission (``uuvgen.sensors.check_suite``'s rules)."""
+    for name, spec in suite.sensors():
+        if spec.rate > mission.rate * (1 + 1e-9):
+            raise ConfigError(f"{where}: run {j}: drawn sensors: {name}.rate: {spec.rate:g} Hz is "
+                              f"above the mission's {mission.rate:g} Hz (a sensor samples the "
+                              "truth)")
+        if spec.offset > mission.duration:
+            raise ConfigError(f"{where}: run {j}: drawn sensors: {name}.offset: {spec.offset:g} s "
+                              f"is after the {mission.duration:g} s mission")
 
 
 def _sampler(where: str, key: str, dist: Distribution, mdata: dict, vdata: dict,
-             idata: dict) -> Sampler:
+             idata: dict, sdata: dict | None = None) -> Sampler:
     parts = key.split(".")
     head, rest = parts[0], parts[1:]
     if head == "initial":
         nominal, axes = None, 3
+    elif head == "sensors":
+        default = SENSOR_SPECS[rest[0]].model_fields[rest[1]].default
+        nominal, axes = _get(sdata or {}, rest), 3 if isinstance(default, tuple) else 1
     else:
         doc = {"mission": mdata, "vehicle": vdata, "imu": idata}[head]
         nominal, axes = _get(doc, rest), 3 if head == "imu" else 1

@@ -6,7 +6,10 @@ every worker before the runs are submitted, so no worker recomputes or waits for
 it keeps its lineage (a worker that dies takes its copy with it; the others still hold
 one, or the scheduler recomputes it). Each run is one task (:func:`run_one`): the IMU
 errors of its seed added to the truth's error-free increments
-(:func:`uuvgen.generate.with_imu_errors`), the file written atomically, its sha256 returned.
+(:func:`uuvgen.generate.with_imu_errors`), with a sensor suite its aiding measurements drawn
+from the run's noise seed (:func:`run_aiding`), with ``navigate:`` the reference filter run on
+it from memory (``uuvgen.batch.navigation``), the file written atomically, its sha256 (and
+the filter's figures) returned.
 A worker that dies mid-run loses nothing: the scheduler gives its runs to another worker
 (up to ``distributed.scheduler.allowed-failures`` times), and a run's file is published
 only when whole, under its own name, so a retried run replaces nothing but itself.
@@ -16,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import json
 import os
 import time
@@ -44,8 +48,8 @@ def compute_truth(spec: TruthSpec):
     return generate_truth(spec.inputs, model=spec.model)
 
 
-#: Per-run steps after the IMU errors, ``step(trajectory, run) -> trajectory`` (e.g. the noise
-#: of aiding sensors, drawn from ``run.seed``). Whatever a step adds to the trajectory is
+#: Per-run steps after the IMU errors, ``step(trajectory, run) -> trajectory`` (e.g. a fault
+#: injected into the IMU, drawn from ``run.seed``). Whatever a step adds to the trajectory is
 #: written with the run as ``write_trajectory`` writes it; the truth's own extra groups pass
 #: through ``with_imu_errors`` unchanged. The list is sent with the tasks (steps must be
 #: importable functions), so a step registered in the client runs on every worker.
@@ -73,7 +77,25 @@ def make_run(truth, run: RunSpec, meta: dict[str, Any]):
     })
     for key, value in run.initial.items():
         attrs[f"initial_error_{key}"] = np.asarray(value, dtype=float)
+    if run.sensors is not None:
+        attrs["sensors_file"] = run.sensors_file
+        attrs["sensors_yaml"] = run.sensors_yaml
     return dataclasses.replace(traj, attrs=attrs)
+
+
+def run_aiding(traj, run: RunSpec) -> dict[str, Any]:
+    """The run's aiding-sensor records ({name: SensorRecord}; empty without a suite): its suite
+    on the truth rows the sensors sample, every random stream from the run's noise seed, as
+    ``uuvgen generate --sensors SUITE --seed SEED`` draws them (``uuvgen.sensors.common``)."""
+    if run.sensors is None:
+        return {}
+    from uuvgen.sensors import rows_needed, simulate, truth_rows
+
+    ctx = dataclasses.replace(run.context, seed=int(run.seed))
+    by_sensor = rows_needed(run.sensors, ctx)
+    parts = list(by_sensor.values())
+    rows = np.unique(np.concatenate(parts)) if parts else np.zeros(0, np.int64)
+    return simulate(run.sensors, truth_rows(traj.nav, rows), ctx, by_sensor)
 
 
 def run_one(truth, run: RunSpec, store: Store, meta: dict[str, Any]) -> dict[str, Any]:
@@ -82,10 +104,34 @@ def run_one(truth, run: RunSpec, store: Store, meta: dict[str, Any]) -> dict[str
 
     t0, c0 = time.perf_counter(), time.thread_time()
     traj = make_run(truth, run, meta)
-    digest, size = store.write_file(run.name, lambda p: write_trajectory(p, traj, force=True))
-    return {"status": "done", "wall_s": round(time.perf_counter() - t0, 4),
-            "cpu_s": round(time.thread_time() - c0, 4), "bytes": size,
-            "sha256": digest, "worker": _worker_name(), "error": None}
+    records = run_aiding(traj, run)
+    nav, series = None, None
+    cfg = meta.get("navigate")
+    if cfg is not None:
+        from uuvgen.batch.navigation import navigate_run
+
+        nav, series = navigate_run(traj, records, cfg, run.name)
+    extra = None
+    if records or series is not None:   # without them the file is write_trajectory's alone
+        extra = functools.partial(_write_extra, records=records, series=series, cfg=cfg or {})
+    digest, size = store.write_file(run.name, lambda p: write_trajectory(p, traj, force=True,
+                                                                         extra=extra))
+    rec = {"status": "done", "wall_s": round(time.perf_counter() - t0, 4),
+           "cpu_s": round(time.thread_time() - c0, 4), "bytes": size,
+           "sha256": digest, "worker": _worker_name(), "error": None}
+    if nav is not None:
+        rec["navigation"] = nav
+    return rec
+
+
+def _write_extra(f, records: dict, series: dict | None, cfg: dict) -> None:
+    """A run's /aiding groups and its /consistency series, into its open file."""
+    from uuvgen.batch.navigation import write_series
+    from uuvgen.io.aiding import write_aiding
+
+    write_aiding(f, records)
+    if series is not None:
+        write_series(f, series, cfg)
 
 
 def _worker_name() -> str:
@@ -237,6 +283,8 @@ def prepare_output(store: Store, plan: Plan, resume: bool, force: bool) -> tuple
     for rid, rec in kept.items():
         manifest.record(rid, **{k: rec.get(k) for k in ("status", "wall_s", "cpu_s", "bytes",
                                                         "sha256", "worker", "error")})
+        if rec.get("navigation") is not None:   # the filter's figures stay with their run
+            manifest.record(rid, navigation=rec["navigation"])
     return manifest, kept
 
 
@@ -259,7 +307,7 @@ def run_batch(plan: Plan, output: str | os.PathLike, *, workers: int | None = No
     total = len(plan.runs)
     done = len(kept)
     meta = {"study": plan.study.name, "sha256": plan.sha256, "command_line": command_line,
-            "steps": list(RUN_STEPS)}
+            "steps": list(RUN_STEPS), "navigate": plan.navigate}
     with contextlib.ExitStack() as stack:
         c = None
         if todo:  # a scheduler that does not answer leaves no output behind

@@ -12,7 +12,10 @@
       imu.accel.bias: {dist: normal, mean: 0 ug, std: 100 ug, per_axis: true}
       mission.current.north: {dist: uniform, low: -0.2 m/s, high: 0.2 m/s}
       initial.att: {dist: normal, mean: 0 deg, std: 0.1 deg, per_axis: true}
+      sensors.dvl.beam_noise: {dist: uniform, low: 2 mm/s, high: 6 mm/s}
     vehicle_spread: {identification: identify.h5}   # vehicle terms within their standard errors
+    sensors: ../vehicles/sensors/remus100.yaml      # the aiding sensors (overrides the missions')
+    navigate: {aiding: [dvl, depth], initial_error: drawn}   # the reference filter on every run
 
 A varied key is a dotted path into one of the run's inputs:
 
@@ -26,6 +29,9 @@ A varied key is a dotted path into one of the run's inputs:
 ``initial.<att|vel_n|pos_ned>``
     the error of a navigation filter's initial state (rad, m/s, m; NED): recorded with
     the run (its file and the manifest), the truth is unchanged.
+``sensors.<sensor>.<field>``
+    a term of an aiding sensor of the run's suite (``uuvgen.config.sensors``): the sensor
+    must be in the suite; the truth is unchanged (a sensor samples it, mounting included).
 
 Distributions (every parameter a quantity with units, or a bare number for a
 dimensionless term): ``constant {value}``, ``normal {mean, std}`` (``mean`` defaults to
@@ -43,6 +49,14 @@ from pydantic import BaseModel, Field, field_validator, model_validator
 from uuvgen.config.base import Model, Name
 from uuvgen.config.imu import AccelErrors, GyroErrors
 from uuvgen.config.mission import Current, Start
+from uuvgen.config.sensors import (
+    DvlSpec,
+    GnssSpec,
+    LblSpec,
+    MagnetometerSpec,
+    PressureSpec,
+    UsblSpec,
+)
 from uuvgen.config.units import Frequency
 from uuvgen.config.vehicle import Pitch, Roll, RollRecovery, Surge, Yaw
 
@@ -53,12 +67,19 @@ INITIAL = {"att": ("rad", "attitude error (roll, pitch, heading)"),
            "vel_n": ("m/s", "velocity error (north, east, down)"),
            "pos_ned": ("m", "position error (north, east, down)")}
 
+#: the sensors a study may vary (``sensors.<sensor>.<field>``) -> their spec model
+SENSOR_SPECS: dict[str, type[BaseModel]] = {
+    "dvl": DvlSpec, "pressure": PressureSpec, "gnss": GnssSpec, "usbl": UsblSpec,
+    "lbl": LblSpec, "magnetometer": MagnetometerSpec}
+
 #: the models under each varied-key prefix (second level -> model class)
 _TREES: dict[str, dict[str, type[BaseModel]]] = {
     "imu": {"gyro": GyroErrors, "accel": AccelErrors},
     "vehicle": {"surge": Surge, "yaw": Yaw, "roll": Roll, "pitch": Pitch},
     "mission": {"start": Start, "current": Current},
+    "sensors": SENSOR_SPECS,
 }
+_NOT_DRAWN = {"sensors.magnetometer.soft_iron": "a 3 x 3 matrix, not a term a study draws"}
 _NESTED: dict[str, type[BaseModel]] = {"roll.recovery": RollRecovery}
 
 Param = str | float | int
@@ -100,6 +121,54 @@ class VehicleSpread(Model):
         None, description="Table 2 keys (K_dwz, xi_2, ...); default: every one with a standard error")
 
 
+#: what ``navigate.initial_sigma`` takes: name -> SI unit (``uuvgen.navigate.setup.PRIOR_UNITS``)
+PRIOR_NAMES = ("roll_pitch", "heading", "velocity", "horizontal", "depth")
+
+
+class Navigate(Model):
+    """The reference filter (``uuvgen navigate``) run on every run, in the worker that made it;
+    its consistency figures go to the manifest and ``--summary`` aggregates them."""
+
+    aiding: list[str] | None = Field(None, min_length=1, description=(
+        "sensors the filter uses (names or kinds: dvl, depth, gnss, usbl, compass); "
+        "default: every one of the run"))
+    initial_error: Literal["drawn", "none"] = Field(
+        "drawn", description="drawn: the filter starts from an error drawn from its prior "
+                             "(seeded by the run's noise seed); none: from the truth")
+    initial_sigma: dict[str, str] | None = Field(
+        None, description="the filter's prior (1 sigma), quantities with units by name: "
+                          "roll_pitch, heading, velocity, horizontal, depth")
+    usbl_gate: bool = Field(True, description="chi-square gate on USBL fixes")
+    gate_probability: float = Field(0.9999, gt=0.5, lt=1.0,
+                                    description="chi-square gate of every update")
+    imu: str | None = Field(None, description="the IMU spec the filter is tuned with (default: "
+                                              "the run's own), relative to the study")
+    sensors: str | None = Field(None, description="the sensor suite the filter is tuned with "
+                                                  "(default: the run's own), relative to the study")
+
+    @field_validator("initial_sigma")
+    @classmethod
+    def _prior(cls, value: dict[str, str] | None) -> dict[str, str] | None:
+        if value is None:
+            return value
+        from uuvgen.navigate.setup import parse_prior
+
+        for name, text in value.items():
+            if name not in PRIOR_NAMES:
+                raise ValueError(f"{name}: not a prior; expected one of {', '.join(PRIOR_NAMES)}")
+            try:
+                parse_prior(f"{name}={text}")
+            except ValueError as exc:
+                raise ValueError(f"{name}: {exc}") from None
+        return value
+
+    def prior(self) -> dict[str, float]:
+        """``initial_sigma`` in SI, keyed as ``uuvgen.navigate.setup.DEFAULT_P0``."""
+        from uuvgen.navigate.setup import parse_prior
+
+        return parse_prior(", ".join(f"{k}={v}" for k, v in (self.initial_sigma or {}).items()))
+
+
 class Study(Model):
     """A Monte Carlo study: ``runs`` runs of each mission, every draw from ``seed``."""
 
@@ -119,6 +188,9 @@ class Study(Model):
                                               "missions'); 'none' for an error-free IMU")
     vary: dict[str, Distribution] = Field(default_factory=dict)
     vehicle_spread: VehicleSpread | None = None
+    sensors: str | None = Field(None, description="sensor-suite file of every run (overrides the "
+                                                  "missions'); 'none' for no aiding sensors")
+    navigate: Navigate | None = Field(None, description="run the reference filter on every run")
 
     @field_validator("vary")
     @classmethod
@@ -153,8 +225,8 @@ def key_problem(key: str, dist: Distribution) -> str | None:
             return f"no such key; initial errors are {', '.join('initial.' + k for k in INITIAL)}"
         return None
     if head not in _TREES:
-        return ("no such key; a varied key starts with imu., vehicle., mission. or initial. "
-                "(e.g. imu.gyro.arw)")
+        return ("no such key; a varied key starts with imu., vehicle., mission., sensors. or "
+                "initial. (e.g. imu.gyro.arw)")
     tree = _TREES[head]
     if len(parts) < 3 or parts[1] not in tree:
         return f"no such key; {head}.<{'|'.join(tree)}>.<field>"
@@ -173,11 +245,14 @@ def key_problem(key: str, dist: Distribution) -> str | None:
             return f"{key} is a group; vary one of its fields ({', '.join(_fields(sub))})"
     if head == "mission" and parts[1] == "start" and parts[2] == "time":
         return "start.time is the time axis, not a state to vary"
+    if key in _NOT_DRAWN:
+        return _NOT_DRAWN[key]
     return None
 
 
 def truth_key(key: str) -> bool:
-    """Whether varying ``key`` changes the truth (mission and vehicle terms do)."""
+    """Whether varying ``key`` changes the truth (mission and vehicle terms do; IMU, sensor
+    and initial-error terms do not)."""
     return key.split(".")[0] in ("mission", "vehicle")
 
 

@@ -13,7 +13,7 @@ import contextlib
 import datetime as _dt
 import os
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -271,14 +271,19 @@ def _write_group(f, name: str, obj, spec) -> None:
             write_dataset(g, ds_name, value, units, columns, frame)
 
 
-def write_trajectory(path: str | os.PathLike, traj: Trajectory, force: bool = False) -> Path:
-    """Write ``traj`` as a ``trajectory`` artefact (the layout of the manual's artefacts.md), atomically."""
+def write_trajectory(path: str | os.PathLike, traj: Trajectory, force: bool = False,
+                     extra: Callable[[Any], None] | None = None) -> Path:
+    """Write ``traj`` as a ``trajectory`` artefact (the layout of the manual's artefacts.md), atomically.
+    ``extra(f)``, when given, writes further groups into the open h5py file before it is
+    published (``uuvgen batch``: a run's /aiding and /consistency)."""
     with create_artefact(path, "trajectory", traj.attrs, force=force) as f:
         _write_group(f, "nav", traj.nav, NAV_DATASETS)
         if traj.imu is not None:
             _write_group(f, "imu", traj.imu, IMU_DATASETS)
         if traj.commands is not None:
             _write_group(f, "commands", traj.commands, COMMAND_DATASETS)
+        if extra is not None:
+            extra(f)
     return Path(path)
 
 

@@ -34,6 +34,10 @@ _TRAJECTORY_GROUPS: dict[str, tuple[tuple[str, ...], tuple[str, ...], _Cols]] = 
                           "depth_target"), {k: None for k in ("t", "waypoint", "cross_track",
                                                               "along_track", "heading_target",
                                                               "depth_target")}),
+    # a batch run's NEES series from the reference filter (uuvgen.batch.navigation), optional
+    "consistency": (("t",), ("nees", "nees_attitude", "nees_velocity", "nees_position"),
+                    {k: None for k in ("t", "nees", "nees_attitude", "nees_velocity",
+                                       "nees_position")}),
 }
 # root attributes that readers take as numbers, per kind: name -> "int" | "real" | "positive"
 _NUMERIC_ATTRS: dict[str, dict[str, str]] = {
