@@ -21,7 +21,7 @@ Examples:
 
   uuvgen batch study.yaml -o s3://bucket/runs                   # any fsspec URL
 
-  uuvgen batch --summary runs/                                  # drift statistics + plot
+  uuvgen batch --summary runs/                                  # drift (and NEES/NIS) + plot
 
 Guide: docs/guide/batch.md (the manual's "batch" page; make docs builds it).
 """
@@ -181,5 +181,28 @@ def _print_summary(s: dict) -> None:
                 continue
             t.add_row(key, *(f"{stats[c]:.4g}" for c in ("mean", "std", "p5", "p50", "p95", "max")))
         console().print(t)
+        if "navigation" in entry:
+            _print_navigation(Path(entry["mission"]).name, entry["navigation"])
     if "plot" in s:
         console().print(f"plot: {s['plot']}")
+
+
+def _print_navigation(mission: str, nav: dict) -> None:
+    """The ANEES and ANIS tests of one mission (``uuvgen.batch.summary``)."""
+    from rich.table import Table
+
+    t = Table(title=f"{mission}: reference filter over {nav['runs']} runs (Bar-Shalom ANEES / "
+                    "ANIS, 95 % band)", title_justify="left")
+    for col in ("test", "dof", "mean", "95 % band", "epochs inside", "verdict"):
+        t.add_column(col, justify="left" if col in ("test", "verdict") else "right")
+    rows = [(f"ANEES {k.split('_', 1)[1] if '_' in k else '(9 nav states)'}", v, True)
+            for k, v in nav.items() if k.startswith("anees")]
+    rows += [(f"ANIS {k}", v, False) for k, v in nav.get("anis", {}).items()]
+    for label, v, per_epoch in rows:
+        if not v.get("band"):
+            t.add_row(label, "-", "-", "-", "-", "no samples")
+            continue
+        t.add_row(label, str(v["dof"]), f"{v['mean']:.3f}",
+                  f"{v['band'][0]:.3f} .. {v['band'][1]:.3f}",
+                  f"{100 * v['share_inside']:.0f} %" if per_epoch else "-", v["verdict"])
+    console().print(t)

@@ -8,12 +8,13 @@ import typer
 
 from uuvgen.cli.common import guarded, print_json
 
-KINDS = ("mission", "vehicle", "imu", "sensors", "thresholds")
+KINDS = ("mission", "vehicle", "imu", "sensors", "thresholds", "study")
 MODELS = {"mission": ("uuvgen.config.mission", "Mission"),
           "vehicle": ("uuvgen.config.vehicle", "Vehicle"),
           "imu": ("uuvgen.config.imu", "ImuSpec"),
           "sensors": ("uuvgen.config.sensors", "SensorSuite"),
-          "thresholds": ("uuvgen.evaluate.thresholds", "Thresholds")}
+          "thresholds": ("uuvgen.evaluate.thresholds", "Thresholds"),
+          "study": ("uuvgen.batch.study", "Study")}
 
 
 def register(app: typer.Typer) -> None:
@@ -21,18 +22,20 @@ def register(app: typer.Typer) -> None:
     @guarded
     def schema_cmd(
         kind: str = typer.Argument(..., metavar="KIND",
-                                   help="mission, vehicle, imu, sensors or thresholds"),
+                                   help="mission, vehicle, imu, sensors, thresholds or study"),
         output: Path | None = typer.Option(None, "-o", "--output",
                                            help="Write the schema to this file (default: stdout)."),
         force: bool = typer.Option(False, "--force", help="Overwrite an existing output file."),
     ) -> None:
-        """Print the JSON Schema of a mission, vehicle, IMU, sensor-suite or thresholds file.
+        """Print the JSON Schema of a mission, vehicle, IMU, sensor-suite, thresholds or study file.
 
         Examples:
 
           uuvgen schema mission > mission.schema.json
 
           uuvgen schema vehicle -o vehicle.schema.json
+
+          uuvgen schema study -o study.schema.json       # uuvgen batch's study file
 
         Guide: docs/guide/schema.md (the manual's "schema" page; make docs builds it).
         """
