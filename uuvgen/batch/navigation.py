@@ -45,6 +45,9 @@ SERIES_STEP_S = 1.0
 BLOCKS = {"attitude": slice(0, 3), "velocity": slice(3, 6), "position": slice(6, 9)}
 SERIES = ("nees", *(f"nees_{b}" for b in BLOCKS))
 DOF = {"nees": 9, **{f"nees_{b}": 3 for b in BLOCKS}}
+BYTES_PER_SAMPLE = 600
+"""Peak memory the filter adds per IMU sample (its estimate, the errors against the truth and
+their temporaries; measured with tracemalloc: 579 B on a 100 Hz DVL + depth run)."""
 
 
 # --------------------------------------------------------------------------------------

@@ -236,7 +236,12 @@ def check_memory(plan: Plan, limit: float) -> None:
     from uuvgen.generate import BYTES_PER_SAMPLE
 
     worst = max(t.inputs.mission.duration * t.inputs.mission.rate for t in plan.truths)
-    need = worst * BYTES_PER_SAMPLE
+    per_sample = BYTES_PER_SAMPLE
+    if plan.navigate is not None:   # the filter's estimate and errors on top
+        from uuvgen.batch.navigation import BYTES_PER_SAMPLE as NAVIGATE_BYTES
+
+        per_sample += NAVIGATE_BYTES
+    need = worst * per_sample
     if need > 0.8 * limit:
         raise ParameterError("memory_limit", f"a run of {worst:.3g} samples needs about "
                                              f"{need / 2**30:.3g} GiB; a worker is allowed "
