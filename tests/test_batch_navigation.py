@@ -85,6 +85,9 @@ def _aiding(path) -> dict[str, np.ndarray]:
                                if isinstance(o, h5py.Dataset) else None)
         for k in ("imu/dv", "imu/dtheta", "nav/att", "nav/lat", "nav/depth"):
             out[k] = f[k][()]
+        if "consistency" in f:
+            for k, ds in f["consistency"].items():
+                out[f"consistency/{k}"] = ds[()]
         return out
 
 
@@ -96,8 +99,9 @@ def _same(a: dict, b: dict) -> bool:
 def test_aiding_is_drawn_per_run_as_generate_draws_it_on_any_number_of_workers(world, tmp_path):
     """Sequential seeds: run j is `uuvgen generate --sensors SUITE --seed seed+j`, /aiding
     included, with the run's drawn suite (its sensors_yaml) as SUITE; 1 and 2 workers give
-    the same arrays; the runs' noise differs, their truth (and error-free sensor values) not."""
-    study = _study(world, "draws", runs=3, seeds="sequential", vary={
+    the same arrays (the filter's NEES series too); the runs' noise differs, their truth (and
+    error-free sensor values) not."""
+    study = _study(world, "draws", runs=3, seeds="sequential", navigate={}, vary={
         "sensors.dvl.beam_noise": {"dist": "uniform", "low": "2 mm/s", "high": "6 mm/s"},
         "sensors.dvl.lever_arm": {"dist": "normal", "mean": "0.2 m", "std": "0.1 m",
                                   "per_axis": True}})
@@ -126,7 +130,10 @@ def test_aiding_is_drawn_per_run_as_generate_draws_it_on_any_number_of_workers(w
     g = _uuvgen("generate", world / "m.yaml", "--sensors", tmp_path / "drawn.yaml", "--seed",
                 r.seed, "-o", tmp_path / "gen.h5", "-q")
     assert g.returncode == 0, g.stderr
-    assert r.seed == 11 + 2 and _same(runs[2], _aiding(tmp_path / "gen.h5"))
+    gen = _aiding(tmp_path / "gen.h5")
+    assert "consistency/nees" in runs[2] and "consistency/nees" not in gen
+    assert r.seed == 11 + 2 and _same({k: v for k, v in runs[2].items()
+                                       if not k.startswith("consistency/")}, gen)
 
 
 def test_sensor_terms_are_validated_like_the_other_keys(world):
