@@ -243,6 +243,33 @@ def test_anees_of_a_tuned_filter_is_in_the_chi2_band_and_a_mistuned_one_is_optim
     assert kept == rec
 
 
+def test_the_ensemble_tests_on_chi_square_draws():
+    """On NEES drawn from chi2(dof) the ANEES of N runs is inside its N-run band at about 95 %
+    of the epochs and its verdict is consistent; scaled by 1.5 it is optimistic, by 1 / 1.5
+    pessimistic. ANIS the same over the runs' NIS records."""
+    from uuvgen.batch.navigation import DOF, SERIES
+    from uuvgen.batch.summary import anees, anis
+
+    rng = np.random.default_rng(5)
+    n, k = 20, 2000
+    draws = {key: rng.chisquare(DOF[key], (n, k)) for key in SERIES}
+    for scale, want in ((1.0, "consistent"), (1.5, "optimistic"), (1 / 1.5, "pessimistic")):
+        series = [{"t": np.arange(k, dtype=float), **{key: scale * draws[key][i] for key in SERIES}}
+                  for i in range(n)]
+        figures, curves = anees(series)
+        a = figures["anees"]
+        assert a["band"] == pytest.approx(list(_band(9, n))) and a["epochs"] == k
+        assert a["verdict"] == want and figures["anees_velocity"]["verdict"] == want
+        if scale == 1.0:
+            assert 0.93 < a["share_inside"] < 0.97 and abs(a["mean"] - 9) < 0.1
+        assert np.allclose(curves["anees"], np.mean([s["nees"] for s in series], axis=0))
+        nis = [{"nis": {"dvl": {"mean": float(scale * rng.chisquare(3, 500).mean()), "dof": 3,
+                                "samples": 500, "rejected": 0}}} for _ in range(n)]
+        x = anis(nis)["dvl"]
+        assert x["samples"] == n * 500 and x["band"] == pytest.approx(list(_band(3, n * 500)))
+        assert x["verdict"] == want
+
+
 # ---- the study in `uuvgen schema` ----------------------------------------------------------
 def test_schema_lists_the_study():
     r = _uuvgen("schema", "study")
