@@ -98,11 +98,20 @@ def run_aiding(traj, run: RunSpec) -> dict[str, Any]:
     return simulate(run.sensors, truth_rows(traj.nav, rows), ctx, by_sensor)
 
 
-def run_one(truth, run: RunSpec, store: Store, meta: dict[str, Any]) -> dict[str, Any]:
-    """Make and publish one run; returns its manifest record."""
+def _context(context):
+    """The sensors' context of a truth, as a task (``_execute``)."""
+    return context
+
+
+def run_one(truth, run: RunSpec, store: Store, meta: dict[str, Any],
+            context=None) -> dict[str, Any]:
+    """Make and publish one run; returns its manifest record. ``context``: the sensors'
+    context of its truth, when it travels apart from ``run``."""
     from uuvgen.io.artefact import write_trajectory
 
     t0, c0 = time.perf_counter(), time.thread_time()
+    if context is not None:
+        run = dataclasses.replace(run, context=context)
     traj = make_run(truth, run, meta)
     records = run_aiding(traj, run)
     nav, series = None, None
@@ -350,15 +359,23 @@ def _execute(c, plan: Plan, todo: list[RunSpec], store: Store, meta: dict, manif
     needed = sorted({r.truth for r in todo})
     truths = {i: c.submit(compute_truth, plan.truths[i], key=f"truth-{i}-{token}", pure=False)
               for i in needed}
+    # the sensors' context of each truth (a seabed grid can be megabytes) travels once, as a
+    # task of its own (it keeps its lineage like the truth), not with every run
+    contexts = {}
+    for r in todo:
+        if r.context is not None and r.truth not in contexts:
+            contexts[r.truth] = c.submit(_context, r.context, key=f"context-{r.truth}-{token}",
+                                         pure=False)
     per_truth = {i: sum(1 for r in todo if r.truth == i) for i in needed}
     if len(needed) <= BROADCAST_MAX_TRUTHS and max(per_truth.values()) > 1 and n_workers > 1:
-        ok = [f for f in truths.values() if f.exception() is None]  # (waits for each)
+        ok = [f for f in [*truths.values(), *contexts.values()]
+              if f.exception() is None]  # (waits for each)
         if ok:
             c.replicate(ok)  # every worker holds every truth before the runs start
     futures = {}
     for r in todo:
-        f = c.submit(run_one, truths[r.truth], r, store, meta, key=f"run-{r.run}-{token}",
-                     pure=False)
+        f = c.submit(run_one, truths[r.truth], dataclasses.replace(r, context=None), store, meta,
+                     contexts.get(r.truth), key=f"run-{r.run}-{token}", pure=False)
         futures[f.key] = (f, r)
     by_key = {k: r for k, (f, r) in futures.items()}
     for f in distributed.as_completed([f for f, _ in futures.values()], loop=c.loop):
