@@ -243,6 +243,38 @@ def test_anees_of_a_tuned_filter_is_in_the_chi2_band_and_a_mistuned_one_is_optim
     assert kept == rec
 
 
+def test_initial_error_study_starts_the_filter_from_the_runs_draws(world):
+    """initial_error: study: the filter's error at the start is the run's initial.* draws
+    (attitude to second order in the drawn angles, velocity and position exactly)."""
+    from uuvgen.batch.navigation import aiding_groups, initial_dx, navigate_run
+    from uuvgen.batch.runner import compute_truth, make_run, run_aiding
+    from uuvgen.navigate import navigate_trajectory
+
+    vary = {"initial.att": {"dist": "normal", "mean": "0 deg", "std": "0.05 deg", "per_axis": True},
+            "initial.vel_n": {"dist": "normal", "mean": "0 m/s", "std": "0.05 m/s",
+                              "per_axis": True},
+            "initial.pos_ned": {"dist": "normal", "mean": "0 m", "std": "2 m", "per_axis": True}}
+    plan = _plan(_study(world, "start", runs=2, vary=vary,
+                        navigate={"initial_error": "study", "aiding": ["dvl"]}))
+    truth = compute_truth(plan.truths[0])
+    r = plan.runs[1]
+    traj = make_run(truth, r, {"study": "s", "sha256": "x"})
+    records = run_aiding(traj, r)
+    dx = initial_dx(traj, r.initial)
+    run = navigate_trajectory(traj, aiding_groups(records), use=["dvl"], initial_error="given",
+                              initial_dx=dx)
+    e0 = run.errors_all[0]
+    np.testing.assert_allclose(e0[3:6], r.initial["vel_n"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(e0[6:9], r.initial["pos_ned"], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(run.estimate.att[0] - traj.nav.att[0], r.initial["att"], rtol=0,
+                               atol=1e-6)
+    assert np.abs(np.asarray(r.initial["att"])).max() > 1e-4      # the test is not of zeros
+    rec, _ = navigate_run(traj, records, plan.navigate, r.name, r.initial)
+    assert rec["nees"] == run.report["nees"]["mean"]
+    with pytest.raises(ConfigError, match="navigate.initial_error: study starts the filter"):
+        _plan(_study(world, "start", navigate={"initial_error": "study"}))
+
+
 def test_the_ensemble_tests_on_chi_square_draws():
     """On NEES drawn from chi2(dof) the ANEES of N runs is inside its N-run band at about 95 %
     of the epochs and its verdict is consistent; scaled by 1.5 it is optimistic, by 1 / 1.5

@@ -88,6 +88,10 @@ def settings(nav: Any, plan: Any, where: str) -> dict[str, Any]:
     from uuvgen.config.sensors import SensorSuite
 
     src = Path(plan.source)
+    if nav.initial_error == "study" and not any(k.startswith("initial.") for k in plan.study.vary):
+        raise ConfigError(f"{where}: navigate.initial_error: study starts the filter from the "
+                          "runs' initial.* draws, and the study varies none (vary initial.att, "
+                          "initial.vel_n or initial.pos_ned)")
     seen: set[str] = set()
     for r in plan.runs:
         if r.sensors is None:
@@ -155,10 +159,30 @@ def _number(x: float) -> float | None:
     return x if math.isfinite(x) else None
 
 
-def navigate_run(traj: Any, records: dict, cfg: dict[str, Any], source: str = "run"
+def initial_dx(traj: Any, initial: dict[str, tuple[float, float, float]]) -> np.ndarray:
+    """A run's ``initial.*`` draws as the filter's error state at the start: phi (the attitude
+    error of roll/pitch/heading errors at the truth's first attitude, rad), the velocity error
+    (m/s) and the position error north/east/down (m); zero where not drawn."""
+    from uuvgen.nav.rotation import dcm_nb
+    from uuvgen.navigate.errorstate import attitude_error
+
+    att0 = np.asarray(traj.nav.att[0], float)
+    dx = np.zeros(9)
+    if "att" in initial:
+        dx[0:3] = attitude_error(dcm_nb(att0 + np.asarray(initial["att"])), dcm_nb(att0))
+    if "vel_n" in initial:
+        dx[3:6] = initial["vel_n"]
+    if "pos_ned" in initial:
+        dx[6:9] = initial["pos_ned"]
+    return dx
+
+
+def navigate_run(traj: Any, records: dict, cfg: dict[str, Any], source: str = "run",
+                 initial: dict[str, tuple[float, float, float]] | None = None
                  ) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
     """The filter on one run: (its manifest figures, its NEES series on the 1 s grid or None
-    when the estimate is not on the truth's time axis)."""
+    when the estimate is not on the truth's time axis). ``initial``: the run's ``initial.*``
+    draws (``initial_error: study``)."""
     import time
 
     from uuvgen.navigate import consistency as cons
@@ -172,11 +196,14 @@ def navigate_run(traj: Any, records: dict, cfg: dict[str, Any], source: str = "r
         attrs["imu_yaml"] = cfg["imu_yaml"]
     if cfg.get("sensors_yaml"):
         attrs["sensors_yaml"] = cfg["sensors_yaml"]
+    mode = cfg.get("initial_error", "drawn")
+    dx = initial_dx(traj, initial or {}) if mode == "study" else None
     run = navigate_trajectory(dataclasses.replace(traj, attrs=attrs), aiding_groups(records),
                               source=source, use=cfg.get("use"),
                               usbl_gate=cfg.get("usbl_gate", True),
                               gate_probability=cfg.get("gate_probability", 0.9999),
-                              initial_error=cfg.get("initial_error", "drawn"), p0=cfg.get("p0"))
+                              initial_error="given" if mode == "study" else mode,
+                              p0=cfg.get("p0"), initial_dx=dx)
     rec: dict[str, Any] = {"states": int(run.report["states"]),
                            "epochs": int(run.report["epochs"]), "nis": {}}
     for name, s in run.report["nis"].items():

@@ -119,7 +119,7 @@ def run_one(truth, run: RunSpec, store: Store, meta: dict[str, Any],
     if cfg is not None:
         from uuvgen.batch.navigation import navigate_run
 
-        nav, series = navigate_run(traj, records, cfg, run.name)
+        nav, series = navigate_run(traj, records, cfg, run.name, run.initial)
     extra = None
     if records or series is not None:   # without them the file is write_trajectory's alone
         extra = functools.partial(_write_extra, records=records, series=series, cfg=cfg or {})

@@ -132,9 +132,10 @@ class Navigate(Model):
     aiding: list[str] | None = Field(None, min_length=1, description=(
         "sensors the filter uses (names or kinds: dvl, depth, gnss, usbl, compass); "
         "default: every one of the run"))
-    initial_error: Literal["drawn", "none"] = Field(
+    initial_error: Literal["drawn", "none", "study"] = Field(
         "drawn", description="drawn: the filter starts from an error drawn from its prior "
-                             "(seeded by the run's noise seed); none: from the truth")
+                             "(seeded by the run's noise seed); study: from the run's "
+                             "initial.* draws; none: from the truth")
     initial_sigma: dict[str, str] | None = Field(
         None, description="the filter's prior (1 sigma), quantities with units by name: "
                           "roll_pitch, heading, velocity, horizontal, depth")

@@ -37,20 +37,26 @@ class NavigationRun:
     report: dict
 
 
-def _initial_state(nav: Nav, p0_sigma: np.ndarray, initial_error: str, seed: int):
+def _initial_state(nav: Nav, p0_sigma: np.ndarray, initial_error: str, seed: int,
+                   initial_dx: np.ndarray | None = None):
     """The filter's start: the truth's first row, plus an error drawn from the prior
-    (``initial_error='drawn'``, seeded) or none."""
+    (``initial_error='drawn'``, seeded), the error ``initial_dx`` (``'given'``: phi, dv,
+    dr north/east/down; SI) or none."""
     lat, lon, depth = float(nav.lat[0]), float(nav.lon[0]), float(nav.depth[0])
     att, vel = np.array(nav.att[0], float), np.array(nav.vel_n[0], float)
     if initial_error == "none":
         return (lat, lon, depth, att, vel), np.zeros(9)
-    if initial_error != "drawn":
-        raise InputError(f"initial_error must be 'none' or 'drawn' (got {initial_error!r})")
+    if initial_error == "given" and initial_dx is not None and np.shape(initial_dx) == (9,):
+        dx = np.asarray(initial_dx, float)
+    elif initial_error != "drawn":
+        raise InputError(f"initial_error must be 'none', 'drawn' or 'given' with a 9-element "
+                         f"initial_dx (got {initial_error!r})")
+    else:
+        dx = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(7, 1))) \
+            .standard_normal(9) * p0_sigma[:9]
     from uuvgen.nav.rotation import dcm_nb, euler_from_dcm
     from uuvgen.navigate.errorstate import skew
 
-    dx = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(7, 1))).standard_normal(9) \
-        * p0_sigma[:9]
     c = (np.eye(3) - skew(dx[0:3])) @ dcm_nb(att)
     u, _, vt = np.linalg.svd(c)
     att = euler_from_dcm(u @ vt)
@@ -64,8 +70,10 @@ def _initial_state(nav: Nav, p0_sigma: np.ndarray, initial_error: str, seed: int
 def navigate_trajectory(traj: Trajectory, aiding_groups: dict, source: str = "run",
                         use: list[str] | None = None, usbl_gate: bool = True,
                         gate_probability: float = 0.9999, initial_error: str = "none",
-                        seed: int | None = None, p0: dict | None = None) -> NavigationRun:
-    """Run the filter on a trajectory's measured IMU and its aiding (see module doc)."""
+                        seed: int | None = None, p0: dict | None = None,
+                        initial_dx: np.ndarray | None = None) -> NavigationRun:
+    """Run the filter on a trajectory's measured IMU and its aiding (see module doc).
+    ``initial_error='given'`` starts it from the error ``initial_dx`` (``uuvgen batch``)."""
     from uuvgen.navigate import consistency as cons
     from uuvgen.navigate.filter import run
     from uuvgen.navigate.setup import filter_inputs
@@ -80,7 +88,7 @@ def navigate_trajectory(traj: Trajectory, aiding_groups: dict, source: str = "ru
         raise InputError(f"{source}: the aiding sensors named hold no usable measurement")
     nav, imu = traj.nav, traj.imu
     seed = int(traj.attrs.get("seed", 0)) if seed is None else seed
-    init, dx0 = _initial_state(nav, inputs.p0_sigma, initial_error, seed)
+    init, dx0 = _initial_state(nav, inputs.p0_sigma, initial_error, seed, initial_dx)
     t0 = float(nav.t[0])
     wall = time.perf_counter()
     res = run(imu.dtheta, imu.dv, traj.dt, t0, init, inputs.p0_sigma, inputs.noise,
