@@ -310,5 +310,5 @@ def test_schema_lists_the_study():
     assert schema["type"] == "object" and {"missions", "runs", "vary", "sensors", "navigate"} \
         <= set(schema["properties"]) and set(schema["required"]) >= {"missions", "runs"}
     nav = schema["$defs"]["Navigate"]["properties"]
-    assert set(nav["initial_error"]["enum"]) == {"drawn", "none"}
+    assert set(nav["initial_error"]["enum"]) == {"drawn", "none", "study"}
     assert "study" in _uuvgen("schema", "boat").stderr
