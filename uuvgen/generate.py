@@ -296,6 +296,8 @@ class _NonFinite:
 
 
 def _attrs(inputs: Inputs, model: str, motion, nodes: int) -> dict:
+    from uuvgen.config.imu import ImuSpec
+
     mission = inputs.mission
     attrs = {
         "mission_name": mission.name,
@@ -304,7 +306,7 @@ def _attrs(inputs: Inputs, model: str, motion, nodes: int) -> dict:
         "imu_file": inputs.imu_path or "none",
         "mission_yaml": inputs.mission_text,
         "vehicle_yaml": inputs.vehicle_text,
-        "imu_yaml": inputs.imu_text or "none (error-free IMU)",
+        "imu_yaml": inputs.imu_text or ImuSpec.IDEAL_TEXT,
         "model": model,
         "seed": int(mission.seed),
         "rate_hz": float(mission.rate),

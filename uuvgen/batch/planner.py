@@ -154,7 +154,7 @@ def make_plan(study: Study, source: str | Path, text: str) -> Plan:
         if key not in imu_files:
             if path is None or path.lower() == "none":
                 imu_files[key] = ({"schema_version": 1, "name": "ideal", "source": "no errors"},
-                                  "none (error-free IMU)")
+                                  ImuSpec.IDEAL_TEXT)
             else:
                 try:
                     data, itext = read_yaml(path)

@@ -46,7 +46,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal
 
 from pydantic import (
     BeforeValidator,
@@ -289,6 +289,19 @@ class ImuSpec(Model):
     @classmethod
     def _empty_is_ideal(cls, v):
         return {} if v is None else v  # "gyro:" with nothing under it
+
+    #: what a run made with an error-free IMU records as its ``imu_yaml`` (not YAML: read it
+    #: back with :meth:`from_recorded`)
+    IDEAL_TEXT: ClassVar[str] = "none (error-free IMU)"
+
+    @classmethod
+    def from_recorded(cls, text: str | None) -> ImuSpec:
+        """The spec a run's ``imu_yaml`` attribute records (``IDEAL_TEXT`` or none: ideal)."""
+        if not text or text.strip() == cls.IDEAL_TEXT:
+            return cls.ideal()
+        import yaml
+
+        return cls.model_validate(yaml.safe_load(text))
 
     @classmethod
     def ideal(cls) -> ImuSpec:

@@ -81,9 +81,9 @@ def channel_signals(trajectory, i0: int, i1: int) -> tuple[dict[str, Signal], li
         u_raw, note = speed_through_water(nav, i0, i1, u_raw)
         notes.append(note)
     elif nav.vel_n is not None:
-        u_raw, note = surge_through_water(nav, i0, i1, u_raw)
-        if note:
-            notes.append(note)
+        u_raw, frame = surge_through_water(nav, i0, i1, u_raw)
+        if frame:
+            notes.append(frame)
     u = bridge_gaps(t, u_raw)
     rates = None if nav.rate_b is None else np.asarray(nav.rate_b, float)[i0:i1]
     phi_dot: np.ndarray | None

@@ -124,7 +124,7 @@ def process_noise(imu_yaml: str | None) -> tuple[ProcessNoise, np.ndarray, list[
     from uuvgen.config.imu import ImuSpec
     from uuvgen.nav.errors import gauss_markov_sigma
 
-    spec = ImuSpec.ideal() if not imu_yaml else ImuSpec.model_validate(yaml.safe_load(imu_yaml))
+    spec = ImuSpec.from_recorded(imu_yaml)
     g, a = spec.gyro, spec.accel
     arr = lambda v: np.asarray(v, float)  # noqa: E731
     tc_g = arr(g.correlation_time) if g.correlation_time is not None else np.zeros(3)
