@@ -207,12 +207,12 @@ def _odd_samples(seconds: float, dt: float, minimum: int) -> int:
 
 def smooth_derivative(y: np.ndarray, dt: float, smooth_s: float) -> np.ndarray:
     """Savitzky-Golay (quadratic) first derivative over about ``smooth_s`` seconds."""
-    from scipy.signal import savgol_filter
+    from uuvgen.segment.smoothing import savgol
 
     n = _odd_samples(smooth_s, dt, 5)
     if len(y) < n:
         return np.gradient(y, dt) if len(y) > 1 else np.zeros_like(y)
-    return savgol_filter(y, n, 2, deriv=1, delta=dt, mode="interp")
+    return savgol(y, n, 2, deriv=1, delta=dt)
 
 
 class SpeedChangePoints(ParamsMixin):

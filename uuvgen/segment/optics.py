@@ -74,6 +74,7 @@ import numpy as np
 from uuvgen._estimator import ParamsMixin
 from uuvgen.data import euler_rates
 from uuvgen.segment.reachability import optics_dbscan
+from uuvgen.segment.smoothing import savgol
 
 HORIZONTAL_LABELS = ("straight", "turn_port", "turn_starboard")
 VERTICAL_LABELS = ("level", "dive", "climb")
@@ -86,15 +87,13 @@ def _odd_samples(seconds: float, dt: float, minimum: int) -> int:
 
 def smooth(y: np.ndarray, dt: float, smooth_s: float, deriv: int = 0) -> np.ndarray:
     """Quadratic Savitzky-Golay smoothing (or derivative) over about ``smooth_s`` seconds."""
-    from scipy.signal import savgol_filter
-
     y = np.asarray(y, float)
     n = _odd_samples(smooth_s, dt, 5)
     if len(y) < n:
         if deriv == 0:
             return y.copy()
         return np.gradient(y, dt) if len(y) > 1 else np.zeros_like(y)
-    return savgol_filter(y, n, 2, deriv=deriv, delta=dt, mode="interp")
+    return savgol(y, n, 2, deriv=deriv, delta=dt)
 
 
 def heading_rate(dt: float, att: np.ndarray, rate_b: np.ndarray | None = None, *,
