@@ -298,3 +298,25 @@ def test_a_failed_run_is_recorded_and_the_others_finish(tmp_path, make_mission, 
     monkeypatch.setattr(runner, "RUN_STEPS", [])
     again = run_batch(plan, tmp_path / "out", resume=True, workers=1, processes=False)
     assert again["resumed"] == 4 and again["done"] == 5
+
+
+def test_fsspec_local_filesystem_output(tmp_path, make_mission):
+    """An fsspec URL on fsspec's own local filesystem (``local://``: the upload-and-move path
+    an object store takes, against a real filesystem, not a mock): every run whole under its
+    name, no temporary left, checksums those of the files on disk."""
+    plan = _plan(_study(tmp_path, make_mission, runs=3))
+    out = tmp_path / "remote" / "runs"
+    out.parent.mkdir()
+    url = f"local://{out}"
+    from uuvgen.batch.store import Store
+
+    assert Store(url).local is None            # through fsspec, not the local publisher
+    res = run_batch(plan, url, workers=1, processes=False)
+    assert res["done"] == 3 and res["output"] == url
+    names = sorted(p.name for p in out.iterdir())
+    assert names == sorted([MANIFEST, *plan.run_names()])      # no .part left behind
+    m = json.loads((out / MANIFEST).read_text())
+    for r, rec in zip(plan.runs, m["runs"], strict=True):
+        assert hashlib.sha256((out / r.name).read_bytes()).hexdigest() == rec["sha256"]
+    again = run_batch(plan, url, resume=True, workers=1, processes=False)
+    assert again["resumed"] == 3
