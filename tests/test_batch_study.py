@@ -89,6 +89,19 @@ def test_a_draw_the_model_refuses_names_run_and_field(tmp_path, mission):
     assert ": run " in msg and "drawn imu: gyro.arw: axis x: must be >= 0" in msg, msg
 
 
+
+@pytest.mark.parametrize("field, value", [("imu", "nope-imu.yaml"), ("vehicle", "nope-v.yaml"),
+                                          ("sensors", "nope-s.yaml"), ("missions", ["nope-m.yaml"])])
+def test_a_file_the_study_names_that_is_missing_names_the_study_and_field(tmp_path, mission,
+                                                                          field, value):
+    path = _study(tmp_path, mission, **{field: value})
+    with pytest.raises(ConfigError) as err:
+        _plan(path)
+    msg = str(err.value)
+    shown = field + ("[0]" if field == "missions" else "")
+    name = value[0] if isinstance(value, list) else value
+    assert msg.startswith(f"{path}: {shown}: ") and name in msg and "no such file" in msg, msg
+
 # ---- distributions ------------------------------------------------------------------
 def test_normal_draws_have_the_given_mean_and_std_in_si():
     s = Sampler("imu.accel.bias", Distribution(dist="normal", mean="50 ug", std="100 ug"),

@@ -146,6 +146,13 @@ def make_plan(study: Study, source: str | Path, text: str) -> Plan:
     sensors_override = study.sensors
     if sensors_override is not None and sensors_override.lower() != "none":
         sensors_override = str(_resolve(src, sensors_override))
+    # a file the study names is reported with the study and its field
+    named = [(f"missions[{i}]", p) for i, p in enumerate(missions)]
+    named += [("vehicle", vehicle_path), ("imu", imu_override), ("sensors", sensors_override)]
+    for key, p in named:
+        if p is not None and p.lower() != "none" and not Path(p).is_file():
+            what = "is not a file" if Path(p).exists() else "no such file"
+            raise ConfigError(f"{where}: {key}: {shown_path(Path(p))}: {what}")
 
     imu_files: dict[str, tuple[dict, str]] = {}
 
