@@ -147,7 +147,7 @@ def make_plan(study: Study, source: str | Path, text: str) -> Plan:
     if sensors_override is not None and sensors_override.lower() != "none":
         sensors_override = str(_resolve(src, sensors_override))
     # a file the study names is reported with the study and its field
-    named = [(f"missions[{i}]", p) for i, p in enumerate(missions)]
+    named: list[tuple[str, str | None]] = [(f"missions[{i}]", p) for i, p in enumerate(missions)]
     named += [("vehicle", vehicle_path), ("imu", imu_override), ("sensors", sensors_override)]
     for key, p in named:
         if p is not None and p.lower() != "none" and not Path(p).is_file():
