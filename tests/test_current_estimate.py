@@ -162,3 +162,41 @@ def test_identify_speed_is_through_the_water_whichever_frame_the_logged_u_is_in(
     assert np.sqrt(np.mean(err**2)) < 0.03
     assert abs(np.mean(err)) < 0.005
     assert any(f"the logged u is {frame}" in n for n in notes), notes
+
+
+def test_a_current_does_not_move_the_speed_change_points(tmp_path, monkeypatch):
+    """Galilean invariance: trial A re-flown in a uniform 0.5 m/s current has the same motion
+    through the water, so the same propeller changes. Brought through the water, the speed
+    is segmented as A's own: all but a marginal point or two of each set of change points is
+    within 2 s of one of the other's (two of A's own points are not propeller switches and
+    flip with the 3 mm/s error of the estimated current). Segmented as logged (u over
+    ground), it swings by the current's part along the body axis at every turn: 28 change
+    points for A's 19 here, and A's own are missed."""
+    from helpers import DATA
+    from helpers.current_trial import trial_in_current
+
+    import uuvgen.segment.segmenter as segmenter
+    from uuvgen.io.trial_csv import read_trial_csv
+    from uuvgen.segment import TrialSegmenter
+
+    src = DATA / "remus100_trialA_1hz.csv"
+    if not src.is_file():
+        pytest.skip(f"{src} not found (the shared trial logs: set UUVGEN_DATA)")
+    trial_in_current(src, tmp_path / "ad.csv", 0.5, 250.0)
+    still = read_trial_csv(src, stern_sign=-1)[0]
+    moving = read_trial_csv(tmp_path / "ad.csv", stern_sign=-1)[0]
+    a = TrialSegmenter(t_from=2000).fit(still).segments_
+    b = TrialSegmenter(t_from=2000).fit(moving).segments_
+    assert b.speed_through_water and not a.speed_through_water
+
+    def unmatched(x, y):
+        return int(np.sum(np.min(np.abs(x[:, None] - y[None, :]), axis=1) > 2.0))
+
+    ca, cb = np.asarray(a.change_points_s), np.asarray(b.change_points_s)
+    assert len(ca) >= 15
+    assert unmatched(ca, cb) <= 2 and unmatched(cb, ca) <= 2, (ca, cb)
+    monkeypatch.setattr(segmenter, "speed_through_water",
+                        lambda nav, i0, i1, speed, used: (speed, None, False))
+    ground = TrialSegmenter(t_from=2000).fit(moving).segments_
+    assert unmatched(np.asarray(ground.change_points_s), ca) >= 6
+    assert unmatched(ca, np.asarray(ground.change_points_s)) >= 4

@@ -16,6 +16,7 @@ import numpy as np
 from uuvgen.data import bridge_gaps, euler_rates, time_window, usable
 from uuvgen.errors import InputError, ParameterError
 from uuvgen.identify.objectives import Signal
+from uuvgen.segment.current import speed_through_water
 
 #: a window needs at least this many samples
 MIN_SAMPLES = 10
@@ -77,13 +78,9 @@ def channel_signals(trajectory, i0: int, i1: int) -> tuple[dict[str, Signal], li
     phi, theta = bridge_gaps(t, att[:, 0]), bridge_gaps(t, att[:, 1])
     psi = np.unwrap(bridge_gaps(t, att[:, 2]))
     u_raw, used = nav.slice(i0, i1).speed()
-    if used == "vel_n":
-        u_raw, note = speed_through_water(nav, i0, i1, u_raw)
+    u_raw, note, _ = speed_through_water(nav, i0, i1, u_raw, used)
+    if note:
         notes.append(note)
-    elif nav.vel_n is not None:
-        u_raw, frame = surge_through_water(nav, i0, i1, u_raw)
-        if frame:
-            notes.append(frame)
     u = bridge_gaps(t, u_raw)
     rates = None if nav.rate_b is None else np.asarray(nav.rate_b, float)[i0:i1]
     phi_dot: np.ndarray | None
@@ -105,89 +102,6 @@ def channel_signals(trajectory, i0: int, i1: int) -> tuple[dict[str, Signal], li
         "pitch": Signal(t, theta, theta_dot),
     }
     return sig, notes
-
-
-def speed_through_water(nav, i0: int, i1: int, speed_over_ground: np.ndarray
-                        ) -> tuple[np.ndarray, str]:
-    """The surge through the water of a trial that logs no body speed u, and a note: the
-    speed over ground |vel_n| less the trial's estimated current (``uuvgen.segment.current``,
-    its drift too when significant), u = x . (vel_n - c) with x the body axis (exact for
-    V^b = [u, v, w]: x is orthogonal to the sway and heave axes). Without a significant
-    current (or one the track cannot tell), |vel_n| as it is. A logged current is never read."""
-    from uuvgen.segment.current import heading_axis
-
-    base = "speed: the trial logs no body speed u; |vel_n| used"
-    found = _current_series(nav, i0, i1)
-    if isinstance(found, str):
-        return speed_over_ground, f"{base} ({found})"
-    c, what = found
-    att = np.asarray(nav.att, float)[i0:i1]
-    u = np.sum(heading_axis(att) * (np.asarray(nav.vel_n, float)[i0:i1] - c), axis=1)
-    return u, (f"speed: the trial logs no body speed u; vel_n less the estimated current "
-               f"{what} along the body axis used (north, east)")
-
-
-def surge_through_water(nav, i0: int, i1: int, u_logged: np.ndarray
-                        ) -> tuple[np.ndarray, str | None]:
-    """The surge through the water of a trial that logs u (and vel_n), and a note (None
-    when nothing was changed).
-
-    A log's body velocity may be over ground (a DVL's bottom track, a simulator's
-    ``C_n^b vel_n``: trial K) or through the water (a water track, a speed log). The two
-    logs tell which: over ground, vel_n - C_b^n vel_b is ~0; through the water it is the
-    current c. With a significant estimated current (``uuvgen.segment.current``, from the
-    track alone) whose median residual vel_n - C_b^n vel_b is nearer 0 than c, the logged
-    u is over ground and the current's part along the body axis is removed,
-    u - x . c. Without a significant current, or with a log whose u is through the water,
-    the logged u as it is."""
-    from uuvgen.nav.rotation import apply, dcm_nb
-    from uuvgen.segment.current import heading_axis
-
-    if nav.vel_b is None:
-        return u_logged, None
-    found = _current_series(nav, i0, i1)
-    if isinstance(found, str):
-        return u_logged, None
-    c, what = found
-    att = np.asarray(nav.att, float)[i0:i1]
-    resid = np.asarray(nav.vel_n, float)[i0:i1] - apply(dcm_nb(att), np.asarray(nav.vel_b,
-                                                                             float)[i0:i1])
-    ok = np.isfinite(resid).all(axis=1)
-    if not ok.any():
-        return u_logged, None
-    d = np.median(resid[ok, :2], axis=0)
-    c_mean = np.mean(c[:, :2], axis=0)
-    if np.linalg.norm(d - c_mean) <= np.linalg.norm(d):
-        return u_logged, ("speed: the logged u is through the water (vel_n - C_b^n vel_b "
-                          f"is the estimated current {what})")
-    u = u_logged - np.sum(heading_axis(att) * c, axis=1)
-    return u, (f"speed: the logged u is over ground (vel_n = C_b^n vel_b); the estimated "
-               f"current {what} along the body axis removed")
-
-
-def _current_series(nav, i0: int, i1: int) -> tuple[np.ndarray, str] | str:
-    """The estimated current (steady, or drifting when the drift is significant) at every
-    sample of ``[i0, i1)`` (N, 3; m/s) and its description; or why there is none."""
-    from uuvgen.segment.current import estimate_current
-
-    try:
-        est = estimate_current(nav, i0, i1, drift=True)
-    except InputError:
-        return "the track cannot tell a current"
-    if not est.significant:
-        return f"no significant current: {est.speed:.3f} m/s"
-    t = np.asarray(nav.t, float)[i0:i1]
-    drift = est.drift if est.drift is not None and est.drift.significant else None
-    if drift is None:
-        c = np.broadcast_to([est.north, est.east, 0.0], (len(t), 3))
-        what = f"({est.north:+.4f} +- {est.sigma_north:.4f}, {est.east:+.4f} +- {est.sigma_east:.4f}) m/s"
-    else:
-        dt = t - drift.t_ref_s
-        c = np.column_stack([drift.north + drift.rate_north * dt, drift.east + drift.rate_east * dt,
-                             np.zeros_like(t)])
-        what = (f"({drift.north:+.4f}, {drift.east:+.4f}) m/s at t = {drift.t_ref_s:g} s, drifting "
-                f"({drift.rate_north * 3600:+.4f}, {drift.rate_east * 3600:+.4f}) m/s per hour")
-    return c, what
 
 
 def _check_magnitudes(t: np.ndarray, signals: dict[str, np.ndarray | None]) -> None:

@@ -88,12 +88,18 @@ def image_format(out: Path, fmt: str | None) -> str:
 
 def segment_signals(segments, traj) -> dict[str, np.ndarray]:
     """The grid signals ``plot_segments`` draws (t, speed, north, east, depth), rebuilt from
-    the trial over the segments' window with the speed source the segmenter used."""
+    the trial over the segments' window with the speed source the segmenter used (through
+    the water when it brought it there)."""
     from uuvgen.plot.trajectory import local_north_east
 
     w0, w1 = segments.window_s
-    win = traj.nav.slice(*traj.nav.window_indices(w0, w1, what="trial", clip=True))
-    speed, _ = win.speed("vel_n" if segments.speed_source_used == "vel_n" else "auto")
+    i0, i1 = traj.nav.window_indices(w0, w1, what="trial", clip=True)
+    win = traj.nav.slice(i0, i1)
+    speed, used = win.speed("vel_n" if segments.speed_source_used == "vel_n" else "auto")
+    if segments.speed_through_water:   # the speed the segmenter saw
+        from uuvgen.segment.current import speed_through_water
+
+        speed, _, _ = speed_through_water(traj.nav, i0, i1, speed, used)
     north, east = local_north_east(win.lat, win.lon)
     return {"t": win.t, "speed": speed, "north": north, "east": east,
             "depth": np.asarray(win.depth, float)}

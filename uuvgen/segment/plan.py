@@ -255,9 +255,10 @@ def infer_plan(segments: SegmentSet, trajectory: Trajectory, *, name: str | None
     if est is not None and est.significant:
         doc_current = _current_doc(est, float(t[segments.speed[0].start_index]))
     along = None
-    if est is not None and est.significant and segments.speed_source_used == "vel_n":
-        # speeds measured over ground (|vel_n|) less the current's part along the vehicle's
-        # axis; a body surge u is through the water already (manual: artefacts.md)
+    if (est is not None and est.significant and segments.speed_source_used == "vel_n"
+            and not segments.speed_through_water):
+        # speeds segmented over ground (|vel_n|, by a segmenter that did not bring them
+        # through the water) less the current's part along the vehicle's axis
         along = heading_axis(np.asarray(nav.att, float))[:, :2] @ np.array([est.north, est.east])
     rows = []
     for a, b in zip(cuts[:-1], cuts[1:], strict=True):

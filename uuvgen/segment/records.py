@@ -88,6 +88,13 @@ class SegmentSet:
         segments artefact that does not record it)."""
         return str((self.params or {}).get("speed_source_used", "auto"))
 
+    @property
+    def speed_through_water(self) -> bool:
+        """Whether the speed segmented was brought through the water (a significant current
+        removed: ``uuvgen.segment.current.speed_through_water``); False for a segments
+        artefact that does not record it (its speeds are as logged)."""
+        return bool((self.params or {}).get("speed_through_water", False))
+
     def check_tiling(self) -> None:
         """Raise ``ValueError`` unless every list tiles the window without gaps/overlaps."""
         t0, t1 = self.window_s

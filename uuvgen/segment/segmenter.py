@@ -30,6 +30,7 @@ import numpy as np
 from uuvgen._estimator import ParamsMixin
 from uuvgen.data import SPEED_SOURCES, Nav, Trajectory, bridge_gaps, time_window, usable
 from uuvgen.errors import InputError, UsageError
+from uuvgen.segment.current import speed_through_water
 from uuvgen.segment.gpr import SpeedChangePoints
 from uuvgen.segment.optics import (
     HORIZONTAL_LABELS,
@@ -141,6 +142,9 @@ class TrialSegmenter(ParamsMixin):
         self.window_ = (float(t[0]), float(t[-1]))
         self.index_window_ = (i0, i1)
         speed_raw, speed_used = win.speed(self.speed_source)
+        # speed changes are the propeller's: through the water (a current seen in the
+        # over-ground speed would change it at every turn)
+        speed_raw, water_note, in_water = speed_through_water(nav, i0, i1, speed_raw, speed_used)
         att, rate_b = self._attitude(win), self._rates(win)
         _check_duration(t, sp)
 
@@ -171,7 +175,8 @@ class TrialSegmenter(ParamsMixin):
         to_trial = _grid_to_trial(t, grid, dt, uniform, i0, i1)
         self._segment_records(_Boundaries(t_all, to_trial, i0, i1), sp, hz, vt)
         params = self.resolved_params()
-        params.update(speed_source_used=speed_used,
+        params.update(speed_source_used=speed_used, speed_through_water=in_water,
+                      speed_note=water_note or "",
                       yaw_source_used="rate" if rate_g is not None else "heading",
                       resampled=self.resampled_, horizontal_threshold_used=hz.threshold_,
                       vertical_threshold_used=vt.threshold_, sigma_a=sp.sigma_a_,
