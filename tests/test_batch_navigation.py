@@ -312,3 +312,29 @@ def test_schema_lists_the_study():
     nav = schema["$defs"]["Navigate"]["properties"]
     assert set(nav["initial_error"]["enum"]) == {"drawn", "none", "study"}
     assert "study" in _uuvgen("schema", "boat").stderr
+
+
+def test_navigation_on_worker_processes_of_an_existing_cluster_is_the_same(world, tmp_path):
+    """The filter in real worker processes of a LocalCluster given as the scheduler gives the
+    same files (aiding, NEES series) and the same manifest figures as one worker thread."""
+    from distributed import LocalCluster
+
+    plan = _plan(_study(world, "procs", runs=3, navigate={"aiding": ["dvl", "depth"]}))
+    here = run_batch(plan, tmp_path / "thread", workers=1, processes=False)
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                           dashboard_address=":0")
+    try:
+        there = run_batch(plan, tmp_path / "procs", scheduler=cluster.scheduler_address)
+    finally:
+        cluster.close()
+    assert here["done"] == there["done"] == 3
+    a = json.loads((tmp_path / "thread" / MANIFEST).read_text())["runs"]
+    b = json.loads((tmp_path / "procs" / MANIFEST).read_text())["runs"]
+    workers = set()
+    for r, ra, rb in zip(plan.runs, a, b, strict=True):
+        assert _same(_aiding(tmp_path / "thread" / r.name), _aiding(tmp_path / "procs" / r.name))
+        nav_a = {k: v for k, v in ra["navigation"].items() if k != "wall_s"}
+        nav_b = {k: v for k, v in rb["navigation"].items() if k != "wall_s"}
+        assert nav_a == nav_b and np.isfinite(nav_a["nees"])
+        workers.add(rb["worker"])
+    assert all(w.startswith("tcp://") for w in workers)
