@@ -48,6 +48,7 @@ import numpy as np
 
 from uuvgen.identify.signals import Signal
 from uuvgen.nav.rotation import dcm_nb
+from uuvgen.segment.current import ar1_inflation
 
 #: (key, body axis, regressor channel, times u): v = x_p (-r), w = k_w (u theta)
 TERMS = (("x_p", 1, "yaw", False), ("k_w", 2, "pitch", True))
@@ -73,16 +74,6 @@ def regress(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
     k = float(np.dot(x, y)) / sxx
     res = y - k * x
     return k, math.sqrt(float(np.dot(res, res)) / (len(x) - 1) / sxx)
-
-
-def _inflation(r: np.ndarray) -> float:
-    """(1 + rho) / (1 - rho) for the lag-1 autocorrelation rho of ``r`` (>= 1)."""
-    r = r - r.mean()
-    den = float(r @ r)
-    if len(r) < 3 or den == 0.0:
-        return 1.0
-    rho = min(max(float(r[1:] @ r[:-1]) / den, 0.0), 0.999)
-    return (1.0 + rho) / (1.0 - rho)
 
 
 @dataclass(frozen=True)
@@ -135,7 +126,7 @@ def fit_track(trajectory, i0: int, i1: int, signals: dict[str, Signal]) -> Track
         beta = np.linalg.solve(ata, np.einsum("kia,ki->a", a, b))
         c = np.array([beta[0], beta[1], 0.0])
     res = b - np.einsum("kia,a->ki", a, beta)
-    s = np.sqrt([_inflation(res[:, i]) for i in range(3)])
+    s = np.sqrt([ar1_inflation(res[:, i], rho_max=0.999) for i in range(3)])
     rs = res * s[None, :]
     meat = np.einsum("kia,ki,kj,kjb->ab", a, rs, rs, a)
     inv = np.linalg.inv(ata)

@@ -134,13 +134,14 @@ class CurrentEstimate:
                 **({} if self.drift is None else {"drift": self.drift.to_json()})}
 
 
-def _inflation(r: np.ndarray) -> float:
-    """(1 + rho) / (1 - rho) for the lag-1 autocorrelation rho of ``r`` (>= 1)."""
+def ar1_inflation(r: np.ndarray, rho_max: float = 0.99) -> float:
+    """(1 + rho) / (1 - rho) for the lag-1 autocorrelation rho of ``r``, clipped to
+    [0, ``rho_max``] (>= 1): the variance inflation of an AR(1) effective sample size."""
     r = r - r.mean()
     den = float(r @ r)
     if len(r) < 3 or den == 0.0:
         return 1.0
-    rho = min(max(float(r[1:] @ r[:-1]) / den, 0.0), 0.99)
+    rho = min(max(float(r[1:] @ r[:-1]) / den, 0.0), rho_max)
     return (1.0 + rho) / (1.0 - rho)
 
 
@@ -200,7 +201,7 @@ def _fit(a: np.ndarray, b: np.ndarray, what: str) -> tuple[np.ndarray, np.ndarra
     c = np.linalg.solve(ata, atb)
     res = b - np.einsum("kia,a->ki", a, c)
     # residual covariance per sample (3x3), inflated for autocorrelation, propagated
-    infl = [_inflation(res[:, i]) for i in range(3)]
+    infl = [ar1_inflation(res[:, i]) for i in range(3)]
     s = np.sqrt(np.asarray(infl))
     rs = res * s[None, :]
     meat = np.einsum("kia,ki,kj,kjb->ab", a, rs, rs, a)   # sandwich (heteroscedastic)
@@ -261,6 +262,7 @@ def _u_through_water(nav, i0: int, i1: int, u_logged: np.ndarray
     u - x . c. Without a significant current, or with a log whose u is through the water,
     the logged u as it is."""
     from uuvgen.nav.rotation import apply, dcm_nb
+
     if nav.vel_b is None:
         return u_logged, None
     found = _current_series(nav, i0, i1)

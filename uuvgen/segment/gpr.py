@@ -200,21 +200,6 @@ def drop_echoes(points: np.ndarray, window: int) -> np.ndarray:
     return np.asarray(kept, dtype=np.int64)
 
 
-def _odd_samples(seconds: float, dt: float, minimum: int) -> int:
-    n = max(int(round(seconds / dt)), minimum)
-    return n if n % 2 else n + 1
-
-
-def smooth_derivative(y: np.ndarray, dt: float, smooth_s: float) -> np.ndarray:
-    """Savitzky-Golay (quadratic) first derivative over about ``smooth_s`` seconds."""
-    from uuvgen.segment.smoothing import savgol
-
-    n = _odd_samples(smooth_s, dt, 5)
-    if len(y) < n:
-        return np.gradient(y, dt) if len(y) > 1 else np.zeros_like(y)
-    return savgol(y, n, 2, deriv=1, delta=dt)
-
-
 class SpeedChangePoints(ParamsMixin):
     """GPR change points of a speed series and their constant/accelerating/decelerating segments.
 
@@ -397,7 +382,9 @@ class SpeedChangePoints(ParamsMixin):
         self.change_points_ = cps
         self.dt_ = dt
 
-        self.accel_ = smooth_derivative(v, dt, self.accel_smooth_s)
+        from uuvgen.segment.smoothing import smooth
+
+        self.accel_ = smooth(v, dt, self.accel_smooth_s, deriv=1)
         self.sigma_a_ = float(np.std(self.accel_))
         self.threshold_ = self.kappa * self.sigma_a_
         self._classify(v, min_gap)

@@ -74,26 +74,10 @@ import numpy as np
 from uuvgen._estimator import ParamsMixin
 from uuvgen.data import euler_rates
 from uuvgen.segment.reachability import optics_dbscan
-from uuvgen.segment.smoothing import savgol
+from uuvgen.segment.smoothing import smooth
 
 HORIZONTAL_LABELS = ("straight", "turn_port", "turn_starboard")
 VERTICAL_LABELS = ("level", "dive", "climb")
-
-
-def _odd_samples(seconds: float, dt: float, minimum: int) -> int:
-    n = max(int(round(seconds / dt)), minimum)
-    return n if n % 2 else n + 1
-
-
-def smooth(y: np.ndarray, dt: float, smooth_s: float, deriv: int = 0) -> np.ndarray:
-    """Quadratic Savitzky-Golay smoothing (or derivative) over about ``smooth_s`` seconds."""
-    y = np.asarray(y, float)
-    n = _odd_samples(smooth_s, dt, 5)
-    if len(y) < n:
-        if deriv == 0:
-            return y.copy()
-        return np.gradient(y, dt) if len(y) > 1 else np.zeros_like(y)
-    return savgol(y, n, 2, deriv=deriv, delta=dt)
 
 
 def heading_rate(dt: float, att: np.ndarray, rate_b: np.ndarray | None = None, *,

@@ -60,3 +60,22 @@ def savgol(y: np.ndarray, window: int, polyorder: int, deriv: int = 0,
             poly = np.polyder(poly, deriv) if deriv <= polyorder else np.zeros(1)
         out[a:b] = np.polyval(poly, np.arange(a - lo, b - lo, dtype=float)) / delta ** deriv
     return out
+
+
+def odd_samples(seconds: float, dt: float, minimum: int) -> int:
+    """The odd number of samples ``dt`` apart nearest ``seconds``, at least ``minimum``."""
+    n = max(int(round(seconds / dt)), minimum)
+    return n if n % 2 else n + 1
+
+
+def smooth(y: np.ndarray, dt: float, smooth_s: float, deriv: int = 0) -> np.ndarray:
+    """Quadratic Savitzky-Golay smoothing (``deriv`` 0) or derivative of ``y`` (samples
+    ``dt`` s apart) over about ``smooth_s`` seconds (at least 5 samples); a series shorter
+    than the window is returned as it is (its ``np.gradient`` for a derivative)."""
+    y = np.asarray(y, float)
+    n = odd_samples(smooth_s, dt, 5)
+    if len(y) < n:
+        if deriv == 0:
+            return y.copy()
+        return np.gradient(y, dt) if len(y) > 1 else np.zeros_like(y)
+    return savgol(y, n, 2, deriv=deriv, delta=dt)
